@@ -42,6 +42,7 @@ pub fn select(cfg: &Config) -> Result<Selection, ConfigError> {
     }
     lookup(Axis::Gravity, &s.gravity)?;
     lookup(Axis::Cooling, &s.cooling)?;
+    lookup(Axis::EntropyFloor, &s.entropy_floor)?;
     lookup(Axis::StarFormation, &s.star_formation)?;
     lookup(Axis::Feedback, &s.feedback)?;
     Ok(Selection {

@@ -404,6 +404,8 @@ pub struct Schemes {
     #[serde(default = "d_none")]
     pub cooling: String,
     #[serde(default = "d_none")]
+    pub entropy_floor: String,
+    #[serde(default = "d_none")]
     pub star_formation: String,
     #[serde(default = "d_none")]
     pub feedback: String,
@@ -437,6 +439,7 @@ impl Default for Schemes {
             resistivity: d_res(),
             gravity: d_none(),
             cooling: d_none(),
+            entropy_floor: d_none(),
             star_formation: d_none(),
             feedback: d_none(),
         }

@@ -7,7 +7,7 @@
 //! config asking for a model that is not compiled in gets an error naming that feature.
 
 use crate::error::ConfigError;
-use crate::traits::{Cooling, Feedback, StarFormation};
+use crate::traits::{Cooling, EntropyFloor, Feedback, StarFormation};
 use std::collections::BTreeMap;
 
 /// The pluggable axes of the design card.
@@ -21,12 +21,13 @@ pub enum Axis {
     Resistivity,
     Gravity,
     Cooling,
+    EntropyFloor,
     StarFormation,
     Feedback,
 }
 
 impl Axis {
-    pub const ALL: [Axis; 10] = [
+    pub const ALL: [Axis; 11] = [
         Axis::Kernel,
         Axis::Hydro,
         Axis::MhdScheme,
@@ -35,6 +36,7 @@ impl Axis {
         Axis::Resistivity,
         Axis::Gravity,
         Axis::Cooling,
+        Axis::EntropyFloor,
         Axis::StarFormation,
         Axis::Feedback,
     ];
@@ -49,6 +51,7 @@ impl Axis {
             Axis::Resistivity => "Resistivity",
             Axis::Gravity => "GravitySolver",
             Axis::Cooling => "Cooling",
+            Axis::EntropyFloor => "EntropyFloor",
             Axis::StarFormation => "StarFormation",
             Axis::Feedback => "Feedback",
         }
@@ -64,6 +67,7 @@ impl Axis {
             Axis::Resistivity => "Schemes:resistivity",
             Axis::Gravity => "Schemes:gravity",
             Axis::Cooling => "Schemes:cooling",
+            Axis::EntropyFloor => "Schemes:entropy_floor",
             Axis::StarFormation => "Schemes:star_formation",
             Axis::Feedback => "Schemes:feedback",
         }
@@ -72,6 +76,7 @@ impl Axis {
 
 /// Builds a model from the run's configuration (its own YAML section included).
 pub type CoolingBuilder = fn(&crate::config::ModelContext) -> Result<Box<dyn Cooling>, ConfigError>;
+pub type EntropyFloorBuilder = fn(&crate::config::ModelContext) -> Result<Box<dyn EntropyFloor>, ConfigError>;
 pub type StarFormationBuilder = fn(&crate::config::ModelContext) -> Result<Box<dyn StarFormation>, ConfigError>;
 pub type FeedbackBuilder = fn(&crate::config::ModelContext) -> Result<Box<dyn Feedback>, ConfigError>;
 
@@ -82,6 +87,7 @@ pub enum Factory {
     /// (monomorphised) driver; nothing is built at run time.
     Static,
     Cooling(CoolingBuilder),
+    EntropyFloor(EntropyFloorBuilder),
     StarFormation(StarFormationBuilder),
     Feedback(FeedbackBuilder),
 }
@@ -131,6 +137,8 @@ pub const CATALOGUE: &[(Axis, &str, &str)] = &[
     (Axis::Gravity, "tree", "gravity-treepm"),
     (Axis::Cooling, "none", "cooling-none"),
     (Axis::Cooling, "eagle", "cooling-eagle"),
+    (Axis::EntropyFloor, "none", "subgrid-none"),
+    (Axis::EntropyFloor, "eagle", "subgrid-eagle"),
     (Axis::StarFormation, "none", "subgrid-none"),
     (Axis::StarFormation, "eagle", "subgrid-eagle"),
     (Axis::Feedback, "none", "subgrid-none"),

@@ -59,29 +59,54 @@ pub trait Resistivity: Copy + Default + Send + Sync + 'static {
     const NAME: &'static str;
 }
 
-/// Local gas state handed to subgrid models, in physical cgs units.
+/// Local gas state handed to subgrid models, in physical cgs units (the engine converts from
+/// its internal comoving units once per particle and step).
 #[derive(Copy, Clone, Debug, Default)]
 pub struct GasState {
     /// Physical density [g cm⁻³].
     pub rho: f64,
-    /// Physical specific internal energy [erg g⁻¹].
+    /// Physical specific internal energy [erg g⁻¹] at the start of the step.
     pub u: f64,
+    /// Hydrodynamical du/dt [erg g⁻¹ s⁻¹] (PdV work, viscous and resistive heating), held
+    /// constant over the cooling step as SWIFT does (`u_0 = u + du/dt_hydro Δt`).
+    pub du_dt_hydro: f64,
+    /// Physical pressure [dyn cm⁻²].
+    pub pressure: f64,
     /// Metal mass fraction.
     pub metallicity: f64,
     /// Hydrogen mass fraction.
     pub x_h: f64,
     pub redshift: f64,
+    /// Physical cosmic mean baryon density Ω_b ρ_crit(z) [g cm⁻³] (0 in a static box: every
+    /// over-density criterion is then satisfied).
+    pub rho_mean_baryon: f64,
+    /// Specific energy of the entropy floor at this density [erg g⁻¹] (0 without a floor).
+    pub u_floor: f64,
+}
+
+impl GasState {
+    /// Hydrogen number density n_H = X_H ρ/m_H [cm⁻³].
+    pub fn n_h(&self) -> f64 {
+        self.x_h * self.rho / crate::units::cgs::HYDROGEN_MASS
+    }
 }
 
 /// Radiative cooling and heating.
 pub trait Cooling: Send + Sync {
     fn name(&self) -> &'static str;
-    /// New physical specific energy after `dt` seconds, integrated implicitly (stiff-stable).
+    /// New physical specific energy after `dt` seconds: the implicit (stiff-stable) solution of
+    /// u_new = u + Δt (du/dt_hydro + Λ_net(u_new)/ρ), never below `state.u_floor` nor the
+    /// model's own minimum.
     fn cool(&self, state: &GasState, dt: f64) -> f64;
-    /// Net cooling rate du/dt [erg g⁻¹ s⁻¹] (negative for cooling).
+    /// Net radiative du/dt [erg g⁻¹ s⁻¹] at `state.u` (negative for cooling).
     fn du_dt(&self, state: &GasState) -> f64;
     /// Free-electron number density [cm⁻³], where the model knows the ionisation state.
     fn electron_density(&self, _state: &GasState) -> Option<f64> {
+        None
+    }
+    /// Gas temperature [K], where the model knows the ionisation state (otherwise the engine
+    /// uses a fixed mean molecular weight).
+    fn temperature(&self, _state: &GasState) -> Option<f64> {
         None
     }
     /// Minimal allowed specific energy [erg g⁻¹].
@@ -90,17 +115,48 @@ pub trait Cooling: Send + Sync {
     }
 }
 
+/// An effective equation of state imposed as a minimum energy (EAGLE entropy floor).
+pub trait EntropyFloor: Send + Sync {
+    fn name(&self) -> &'static str;
+    /// Physical specific energy of the floor [erg g⁻¹] at the state's density (0 where no
+    /// branch is active).
+    fn u_floor(&self, state: &GasState) -> f64;
+}
+
 /// Conversion of gas into stars.
 pub trait StarFormation: Send + Sync {
     fn name(&self) -> &'static str;
-    /// Star formation rate [g s⁻¹] of a gas element of mass `mass` [g] in `state`.
-    fn rate(&self, state: &GasState, mass: f64, pressure: f64) -> f64;
+    /// Whether the gas element is star forming (density threshold, over-density, entropy
+    /// margin above the floor).
+    fn is_star_forming(&self, state: &GasState) -> bool;
+    /// Star formation rate [g s⁻¹] of a gas element of mass `mass` [g] (0 if not star forming).
+    fn rate(&self, state: &GasState, mass: f64) -> f64;
 }
 
-/// Stellar feedback energy budget.
+/// A star particle as the feedback model sees it (physical cgs).
+#[derive(Copy, Clone, Debug, Default)]
+pub struct StarState {
+    /// Initial stellar mass [g].
+    pub birth_mass: f64,
+    /// Metal mass fraction at birth.
+    pub metallicity: f64,
+    /// Physical density of the parent gas at birth [g cm⁻³].
+    pub birth_density: f64,
+    pub x_h: f64,
+}
+
+/// Stellar feedback: energy and mass return of a simple stellar population.
 pub trait Feedback: Send + Sync {
     fn name(&self) -> &'static str;
-    /// Energy [erg] released by a stellar population of initial mass `m_star` [g] between
-    /// ages `age0` and `age1` [s].
-    fn energy(&self, m_star: f64, age0: f64, age1: f64) -> f64;
+    /// Energy [erg] to inject for the population between ages `age0` and `age1` [s].
+    fn energy(&self, star: &StarState, age0: f64, age1: f64) -> f64;
+    /// Specific energy [erg g⁻¹] of one stochastic heating event (EAGLE: Δu for ΔT); `None`
+    /// deposits the energy deterministically, kernel-weighted.
+    fn heating_delta_u(&self) -> Option<f64> {
+        None
+    }
+    /// Mass and metal mass [g] returned to the gas between ages `age0` and `age1` [s].
+    fn mass_return(&self, _star: &StarState, _age0: f64, _age1: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
 }

@@ -1,6 +1,6 @@
 //! The "none" models: adiabatic gas, no star formation, no feedback.
 
-use spmhd_core::traits::{Cooling, Feedback, GasState, StarFormation};
+use spmhd_core::traits::{Cooling, EntropyFloor, Feedback, GasState, StarFormation, StarState};
 
 /// No radiative cooling: `cool` returns the energy unchanged.
 #[derive(Debug, Default, Clone, Copy)]
@@ -23,7 +23,10 @@ impl StarFormation for NoStarFormation {
     fn name(&self) -> &'static str {
         "none"
     }
-    fn rate(&self, _: &GasState, _: f64, _: f64) -> f64 {
+    fn is_star_forming(&self, _: &GasState) -> bool {
+        false
+    }
+    fn rate(&self, _: &GasState, _: f64) -> f64 {
         0.0
     }
 }
@@ -34,8 +37,33 @@ impl Feedback for NoFeedback {
     fn name(&self) -> &'static str {
         "none"
     }
-    fn energy(&self, _: f64, _: f64, _: f64) -> f64 {
+    fn energy(&self, _: &StarState, _: f64, _: f64) -> f64 {
         0.0
+    }
+}
+
+/// No entropy floor.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoEntropyFloor;
+impl EntropyFloor for NoEntropyFloor {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+    fn u_floor(&self, _: &GasState) -> f64 {
+        0.0
+    }
+}
+
+#[cfg(feature = "subgrid-none")]
+spmhd_core::inventory::submit! {
+    spmhd_core::registry::Registration {
+        axis: spmhd_core::registry::Axis::EntropyFloor,
+        name: "none",
+        feature: "subgrid-none",
+        krate: "spmhd-subgrid",
+        summary: "no entropy floor",
+        section: None,
+        factory: spmhd_core::registry::Factory::EntropyFloor(|_| Ok(Box::new(NoEntropyFloor))),
     }
 }
 

@@ -37,13 +37,13 @@ impl Cooling for ConstantLambda {
         "constant-lambda"
     }
     fn du_dt(&self, s: &GasState) -> f64 {
-        let n_h = s.x_h * s.rho / cgs::HYDROGEN_MASS;
+        let n_h = s.n_h();
         -self.lambda * n_h * n_h / s.rho
     }
-    /// The rate does not depend on u, so the implicit update is exact: u − Λ n_H² Δt/ρ,
-    /// stopped at the floor.
+    /// The rate does not depend on u, so the implicit update is exact:
+    /// u + (du/dt_hydro − Λ n_H²/ρ) Δt, stopped at the floors.
     fn cool(&self, s: &GasState, dt: f64) -> f64 {
-        (s.u + self.du_dt(s) * dt).max(self.u_floor)
+        (s.u + (s.du_dt_hydro + self.du_dt(s)) * dt).max(self.u_floor).max(s.u_floor)
     }
     fn u_floor(&self) -> f64 {
         self.u_floor
