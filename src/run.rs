@@ -312,7 +312,99 @@ pub fn configure<K: Kernel, M: MhdScheme>(cfg: &Config, mut e: Engine<K, M>) -> 
     if let Some(g) = gravity(cfg, &e.state.domain)? {
         e = e.with_gravity(g);
     }
+    if let Some(s) = subgrid_models(cfg)? {
+        e = e.with_subgrid(s);
+    }
     Ok(e)
+}
+
+/// `EAGLEChemistry:` — SWIFT's initial abundances (mass fractions) of the gas. Only the total
+/// metallicity and hydrogen are used (the element keys are accepted so SWIFT files carry over).
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case, dead_code)]
+struct ChemistrySection {
+    #[serde(default)]
+    init_abundance_metal: f64,
+    init_abundance_Hydrogen: Option<f64>,
+    init_abundance_Helium: Option<f64>,
+    init_abundance_Carbon: Option<f64>,
+    init_abundance_Nitrogen: Option<f64>,
+    init_abundance_Oxygen: Option<f64>,
+    init_abundance_Neon: Option<f64>,
+    init_abundance_Magnesium: Option<f64>,
+    init_abundance_Silicon: Option<f64>,
+    init_abundance_Iron: Option<f64>,
+}
+
+/// `Subgrid:` — the engine's choices around the models: what star formation does with the
+/// magnetic field (`remove`, the thesis' choice, or `redistribute` the flux to the gas
+/// neighbours) and the seed of the hashed random numbers (star formation, feedback).
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SubgridSection {
+    #[serde(default)]
+    magnetic_field_of_star_forming_gas: spmhd_physics::engine::FieldOnStarFormation,
+    #[serde(default)]
+    random_seed: u64,
+}
+
+/// Builds the selected cooling, entropy-floor, star-formation and feedback models (each reads
+/// its own section); `None` when all four are `none` (adiabatic runs pay nothing).
+pub fn subgrid_models(cfg: &Config) -> Result<Option<spmhd_physics::engine::SubgridModels>, RunError> {
+    use spmhd_core::config::ModelContext;
+    use spmhd_core::registry::{lookup, Axis, Factory};
+    let s = &cfg.schemes;
+    if [&s.cooling, &s.entropy_floor, &s.star_formation, &s.feedback].iter().all(|n| n.as_str() == "none") {
+        return Ok(None);
+    }
+    let ctx = ModelContext { config: cfg };
+    let wrong = |axis: Axis, name: &str| RunError::from(ConfigError::Invalid { key: axis.config_key().into(), reason: format!("`{name}` is not a {} model", axis.trait_name()) });
+    let cooling = match lookup(Axis::Cooling, &s.cooling)?.factory {
+        Factory::Cooling(b) => b(&ctx)?,
+        _ => return Err(wrong(Axis::Cooling, &s.cooling)),
+    };
+    let floor = match lookup(Axis::EntropyFloor, &s.entropy_floor)?.factory {
+        Factory::EntropyFloor(b) => b(&ctx)?,
+        _ => return Err(wrong(Axis::EntropyFloor, &s.entropy_floor)),
+    };
+    let star_formation = match lookup(Axis::StarFormation, &s.star_formation)?.factory {
+        Factory::StarFormation(b) => b(&ctx)?,
+        _ => return Err(wrong(Axis::StarFormation, &s.star_formation)),
+    };
+    let feedback = match lookup(Axis::Feedback, &s.feedback)?.factory {
+        Factory::Feedback(b) => b(&ctx)?,
+        _ => return Err(wrong(Axis::Feedback, &s.feedback)),
+    };
+    let chem: Option<ChemistrySection> = cfg.section("EAGLEChemistry")?;
+    let sub: Option<SubgridSection> = cfg.section("Subgrid")?;
+    let (z_init, x_h) = match &chem {
+        Some(c) => (c.init_abundance_metal, c.init_abundance_Hydrogen.unwrap_or(cfg.sph.h_mass_fraction)),
+        None => (0.0, cfg.sph.h_mass_fraction),
+    };
+    if !(0.0..1.0).contains(&z_init) {
+        return Err(ConfigError::Invalid { key: "EAGLEChemistry:init_abundance_metal".into(), reason: format!("{z_init} is not a mass fraction in [0, 1)") }.into());
+    }
+    // Ω_b ρ_crit,0 (comoving mean baryon density) for the over-density criteria.
+    let rho_mean_baryon_comoving = match cosmology(cfg)? {
+        Some(c) => c.params.omega_b * 3.0 * c.h0 * c.h0 / (8.0 * std::f64::consts::PI * cfg.units.newton_g()),
+        None => 0.0,
+    };
+    Ok(Some(spmhd_physics::engine::SubgridModels {
+        cooling,
+        floor,
+        star_formation,
+        feedback,
+        units: cfg.units,
+        x_h,
+        z_init,
+        rho_mean_baryon_comoving,
+        field_on_sf: sub.as_ref().map(|s| s.magnetic_field_of_star_forming_gas).unwrap_or_default(),
+        seed: sub.map_or(0, |s| s.random_seed),
+        thermal: s.cooling != "none" || s.entropy_floor != "none",
+        forms_stars: s.star_formation != "none",
+        has_feedback: s.feedback != "none",
+    }))
 }
 
 pub fn hydro_params(cfg: &Config) -> HydroParams {
@@ -385,6 +477,7 @@ fn snapshot_meta<K: Kernel, M: MhdScheme>(cfg: &Config, e: &Engine<K, M>) -> Sna
         meta.gravity_scheme = format!("{} (spmhd)", cfg.schemes.gravity);
     }
     meta.compression = cfg.snapshots.compression;
+    subgrid_fields(&mut meta, e);
     if let Some(m) = s.particles.gas.mhd.as_ref() {
         use spmhd_core::units::dims;
         use spmhd_physics::mhd::diagnostics as d;
@@ -396,6 +489,41 @@ fn snapshot_meta<K: Kernel, M: MhdScheme>(cfg: &Config, e: &Engine<K, M>) -> Sna
         meta.extra_gas_fields.push(Field::scalar("AlfvenSpeeds", (0..g.len()).map(|i| (m.b_over_rho[i] * g.rho[i]).norm() / (e.ctx.mu_0 * g.rho[i]).sqrt()).collect(), dims::VELOCITY, 0.0, "Alfven speed |B|/sqrt(mu_0 rho)"));
     }
     meta
+}
+
+/// Snapshot fields of the subgrid physics (SWIFT EAGLE names): gas metallicities, star
+/// formation rates, temperatures and electron densities from the cooling model; star birth
+/// properties.
+fn subgrid_fields<K: Kernel, M: MhdScheme>(meta: &mut SnapshotMeta, e: &Engine<K, M>) {
+    use spmhd_core::units::dims;
+    let g = &e.state.particles.gas;
+    if e.subgrid.is_none() {
+        return;
+    }
+    if g.metallicity.len() == g.len() {
+        meta.extra_gas_fields.push(Field::scalar("MetalMassFractions", g.metallicity.clone(), dims::NONE, 0.0, "Fractions of the particles' masses that are in metals"));
+    }
+    if g.sfr.len() == g.len() {
+        meta.extra_gas_fields.push(Field::scalar("StarFormationRates", g.sfr.clone(), [1.0, 0.0, -1.0, 0.0, 0.0], 0.0, "Star formation rates of the particles (0 if not star forming)"));
+    }
+    if let Some((t, ne)) = e.gas_thermo() {
+        if t.iter().all(|x| x.is_some()) {
+            meta.gas_temperatures = Some(t.into_iter().map(|x| x.unwrap() / meta.units.temperature).collect());
+        }
+        if ne.iter().all(|x| x.is_some()) {
+            let l3 = meta.units.length.powi(3);
+            meta.extra_gas_fields.push(Field::scalar("ElectronNumberDensities", ne.into_iter().map(|x| x.unwrap() * l3).collect(), [0.0, -3.0, 0.0, 0.0, 0.0], 0.0, "Physical free-electron number densities from the cooling model"));
+        }
+    }
+    let st = &e.state.particles.stars;
+    if let Some(sf) = st.star.as_ref() {
+        let birth = if meta.cosmology.is_some() { ("BirthScaleFactors", sf.birth_scale_factor.clone(), dims::NONE, "Scale factors at which the stars were born") } else { ("BirthTimes", sf.birth_time.clone(), [0.0, 0.0, 1.0, 0.0, 0.0], "Times at which the stars were born") };
+        meta.extra_star_fields.push(Field::scalar(birth.0, birth.1, birth.2, 0.0, birth.3));
+        meta.extra_star_fields.push(Field::scalar("InitialMasses", sf.initial_mass.clone(), dims::MASS, 0.0, "Masses of the star particles at birth"));
+        meta.extra_star_fields.push(Field::scalar("MetalMassFractions", sf.metallicity.clone(), dims::NONE, 0.0, "Metal mass fractions of the stars at birth"));
+        meta.extra_star_fields.push(Field::scalar("BirthDensities", sf.birth_density.clone(), dims::DENSITY, -3.0, "Co-moving densities of the parent gas particles at birth"));
+        meta.extra_star_fields.push(Field::scalar("SmoothingLengths", sf.h.clone(), dims::LENGTH, 1.0, "Co-moving smoothing lengths of the star particles (the feedback neighbourhood)"));
+    }
 }
 
 fn write_stats_header(path: &Path) -> std::io::Result<()> {
@@ -446,7 +574,9 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
             steps_this_session += 1;
         }
         if r.stats_due {
-            let t = totals(&engine.state.particles, engine.ctx.mu_0);
+            let mut t = totals(&engine.state.particles, engine.ctx.mu_0);
+            t.e_radiated = engine.state.subgrid.e_radiated;
+            t.e_feedback = engine.state.subgrid.e_feedback;
             let mut t = t;
             t.time = r.time;
             t.step = r.step;

@@ -22,9 +22,21 @@ fn every_compiled_in_model_is_registered() {
 
 #[test]
 fn missing_feature_is_named_in_the_error() {
-    // `eagle` cooling belongs to a feature this build does not enable.
-    let e = lookup(Axis::Cooling, "eagle").unwrap_err().to_string();
-    assert!(e.contains("--features cooling-eagle") && e.contains("Schemes:cooling"), "{e}");
+    // Every catalogue entry whose feature this build leaves out must fail with the feature's
+    // name (`cargo test --no-default-features --features …` builds exercise this path).
+    let mut missing = 0;
+    for (axis, name, feature) in CATALOGUE {
+        if !spmhd::feature_enabled(feature) {
+            let e = lookup(*axis, name).unwrap_err().to_string();
+            assert!(e.contains(&format!("--features {feature}")) && e.contains(axis.config_key()), "{e}");
+            missing += 1;
+        }
+    }
+    // The default build compiles everything in: check the message itself.
+    if missing == 0 {
+        let e = spmhd_core::error::ConfigError::NotCompiledIn { key: "Schemes:cooling".into(), name: "eagle".into(), feature: "cooling-eagle".into() }.to_string();
+        assert!(e.contains("--features cooling-eagle") && e.contains("Schemes:cooling"), "{e}");
+    }
     let e = lookup(Axis::Cooling, "constant-lambd").unwrap_err().to_string();
     assert!(e.contains("did you mean `constant-lambda`"), "{e}");
 }
@@ -47,7 +59,7 @@ ConstantLambdaCooling: { lambda_cgs: 1.0e-23, minimal_temperature: 100.0 }
     let model = build(&spmhd_core::config::ModelContext { config: &cfg }).unwrap();
     assert_eq!(model.name(), "constant-lambda");
     // n_H = X ρ/m_H with ρ = 1e-24 g/cm³, X = 0.75: du/dt = −Λ n_H²/ρ.
-    let s = spmhd_core::traits::GasState { rho: 1e-24, u: 1e13, metallicity: 0.0, x_h: 0.75, redshift: 0.0 };
+    let s = spmhd_core::traits::GasState { rho: 1e-24, u: 1e13, metallicity: 0.0, x_h: 0.75, redshift: 0.0, ..Default::default() };
     let n_h = 0.75 * 1e-24 / spmhd_core::units::cgs::HYDROGEN_MASS;
     let want = -1e-23 * n_h * n_h / 1e-24;
     assert!((model.du_dt(&s) / want - 1.0).abs() < 1e-12);

@@ -506,6 +506,8 @@ pub const KNOWN_SECTIONS: &[&str] = &[
     "Scheduler",
     "Restarts",
     "Schemes",
+    "Subgrid",
+    "EAGLEChemistry",
 ];
 
 /// What a model factory sees: the whole parameter tree and the unit system.

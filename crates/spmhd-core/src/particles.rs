@@ -84,6 +84,16 @@ pub struct Gas {
     pub min_ngb_bin: Vec<u8>,
     pub time: TimeState,
     pub mhd: Option<MhdFields>,
+    /// Cooling du/dt (per unit thermal factor ∫dt/a², comoving u) applied on top of the hydro
+    /// du/dt over the particle's step; allocated only when subgrid physics is on.
+    #[serde(default)]
+    pub du_dt_cool: Vec<f64>,
+    /// Metal mass fraction Z (subgrid physics only).
+    #[serde(default)]
+    pub metallicity: Vec<f64>,
+    /// Star formation rate (internal mass per internal time; star formation only).
+    #[serde(default)]
+    pub sfr: Vec<f64>,
 }
 
 /// Direct-induction MHD fields (SWIFT `mhd_part_data` / `mhd_xpart_data`).
@@ -135,6 +145,14 @@ impl MhdFields {
             a_vec: Vec::new(),
         }
     }
+    /// Removes particle `i` (swap with the last); arrays that are not in use (empty) stay empty.
+    pub fn swap_remove(&mut self, i: usize) {
+        macro_rules! rm {
+            ($($f:ident),*) => { $( if !self.$f.is_empty() { self.$f.swap_remove(i); } )* };
+        }
+        rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, a_vec);
+    }
+
     /// Magnetic flux density B = (B/ρ) ρ of particle i.
     #[inline]
     pub fn b(&self, i: usize, rho: f64) -> Vec3 {
@@ -177,6 +195,29 @@ impl Gas {
             min_ngb_bin: vec![0; n],
             time: TimeState::new(n),
             mhd: if mhd { Some(MhdFields::new(n)) } else { None },
+            du_dt_cool: Vec::new(),
+            metallicity: Vec::new(),
+            sfr: Vec::new(),
+        }
+    }
+
+    /// Removes particle `i` by moving the last particle into its slot (every per-particle
+    /// array, the MHD and subgrid ones included, so the store stays consistent).
+    pub fn swap_remove(&mut self, i: usize) {
+        macro_rules! rm {
+            ($($f:ident),*) => { $( self.$f.swap_remove(i); )* };
+        }
+        rm!(id, x, v, v_full, a_hydro, a_grav, mass, h, dh_dt, u, u_full, du_dt, rho, pressure, sound_speed, f_gradh, n_ngb, v_sig, div_v, div_v_prev, curl_v, lap_u, alpha_visc, balsara, alpha_diff, alpha_visc_max_ngb, min_ngb_bin);
+        self.time.bin.swap_remove(i);
+        self.time.ti_begin.swap_remove(i);
+        self.time.ti_kick.swap_remove(i);
+        for v in [&mut self.du_dt_cool, &mut self.metallicity, &mut self.sfr] {
+            if !v.is_empty() {
+                v.swap_remove(i);
+            }
+        }
+        if let Some(m) = self.mhd.as_mut() {
+            m.swap_remove(i);
         }
     }
     pub fn len(&self) -> usize {
@@ -196,6 +237,25 @@ pub struct Collisionless {
     pub a_grav: Vec<Vec3>,
     pub mass: Vec<f64>,
     pub time: TimeState,
+    /// Star properties (PartType4 only).
+    #[serde(default)]
+    pub star: Option<StarFields>,
+}
+
+/// Properties of star particles (SWIFT's EAGLE stars: birth time, masses, metallicity).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct StarFields {
+    /// Time-line coordinate of birth (t, or ln a in a cosmological run).
+    pub birth_time: Vec<f64>,
+    pub birth_scale_factor: Vec<f64>,
+    /// Comoving density of the parent gas particle at birth.
+    pub birth_density: Vec<f64>,
+    pub metallicity: Vec<f64>,
+    pub initial_mass: Vec<f64>,
+    /// Time-line coordinate up to which feedback and mass return have been done.
+    pub feedback_time: Vec<f64>,
+    /// Comoving smoothing length (the parent's at birth): the feedback neighbourhood.
+    pub h: Vec<f64>,
 }
 
 impl Collisionless {
@@ -207,6 +267,28 @@ impl Collisionless {
             a_grav: vec![Vec3::zeros(); n],
             mass: vec![0.0; n],
             time: TimeState::new(n),
+            star: None,
+        }
+    }
+    /// Appends one particle (with star fields when `star` is given).
+    pub fn push(&mut self, id: u64, x: Vec3, v: Vec3, mass: f64, star: Option<(f64, f64, f64, f64, f64)>) {
+        self.id.push(id);
+        self.x.push(x);
+        self.v_full.push(v);
+        self.a_grav.push(Vec3::zeros());
+        self.mass.push(mass);
+        self.time.bin.push(0);
+        self.time.ti_begin.push(0);
+        self.time.ti_kick.push(0);
+        if let Some((birth_time, birth_a, birth_density, z, h)) = star {
+            let s = self.star.get_or_insert_with(StarFields::default);
+            s.birth_time.push(birth_time);
+            s.birth_scale_factor.push(birth_a);
+            s.birth_density.push(birth_density);
+            s.metallicity.push(z);
+            s.initial_mass.push(mass);
+            s.feedback_time.push(birth_time);
+            s.h.push(h);
         }
     }
     pub fn len(&self) -> usize {

@@ -385,6 +385,11 @@ pub struct SnapshotMeta {
     pub code: CodeMeta,
     /// Extra gas datasets (diagnostics), in the gas particles' in-memory order.
     pub extra_gas_fields: Vec<Field>,
+    /// Extra star datasets (`/PartType4`: birth times, initial masses, metallicities, …).
+    pub extra_star_fields: Vec<Field>,
+    /// Gas temperatures [internal temperature units] from the cooling model's ionisation
+    /// state; `None` uses the neutral/ionised mean-molecular-weight rule.
+    pub gas_temperatures: Option<Vec<f64>>,
     /// Top-level cells per axis for the sort and `/Cells`; `None` picks about 100 particles
     /// per cell (at most 64 per axis).
     pub top_level_cells: Option<[usize; 3]>,
@@ -420,6 +425,8 @@ impl SnapshotMeta {
             gravity_scheme: "No gravity".into(),
             code: CodeMeta::default(),
             extra_gas_fields: Vec::new(),
+            extra_star_fields: Vec::new(),
+            gas_temperatures: None,
             top_level_cells: None,
             compression: 0,
             precision: Precision::Single,
@@ -599,6 +606,16 @@ fn validate(path: &Path, p: &Particles, meta: &SnapshotMeta) -> Result<(), IoErr
         check_len(path, &format!("{name}.id"), c.id.len(), n)?;
         check_len(path, &format!("{name}.v_full"), c.v_full.len(), n)?;
         check_len(path, &format!("{name}.mass"), c.mass.len(), n)?;
+    }
+    for (i, f) in meta.extra_star_fields.iter().enumerate() {
+        if f.data.len() != p.stars.x.len() {
+            return bad(&format!("extra_star_fields[{i}] (`{}`)", f.name), format!("has {} values but there are {} star particles", f.data.len(), p.stars.x.len()));
+        }
+    }
+    if let Some(t) = &meta.gas_temperatures {
+        if t.len() != n {
+            return bad("gas_temperatures", format!("has {} values but there are {n} gas particles", t.len()));
+        }
     }
     let reserved = gas_dataset_names();
     let mut seen = std::collections::BTreeSet::new();
@@ -1384,10 +1401,10 @@ fn write_gas(ctx: &Ctx, file: &hdf5::File, p: &Particles, s: &Sorted) -> Result<
     )?;
     let u_cgs = meta.units.conversion(dims::ENERGY_PER_MASS);
     let a_u = a.powf(-3.0 * (gamma - 1.0));
-    let temp: Vec<f64> = u
-        .iter()
-        .map(|&uc| gas_temperature_cgs(uc * a_u * u_cgs, gamma, meta.h_mass_fraction, meta.sph.h_ionization_temperature) / meta.units.temperature)
-        .collect();
+    let temp: Vec<f64> = match &meta.gas_temperatures {
+        Some(t) => gather(t, o),
+        None => u.iter().map(|&uc| gas_temperature_cgs(uc * a_u * u_cgs, gamma, meta.h_mass_fraction, meta.sph.h_ionization_temperature) / meta.units.temperature).collect(),
+    };
     ctx.float_ds(&g, gn, &spec("Temperatures", dims::TEMPERATURE, 0.0, "Temperatures of the gas particles"), &temp, 1, false)?;
 
     if let Some(m) = mhd {
@@ -1427,7 +1444,15 @@ fn write_gas(ctx: &Ctx, file: &hdf5::File, p: &Particles, s: &Sorted) -> Result<
 
 fn write_collisionless(ctx: &Ctx, file: &hdf5::File, c: &Collisionless, s: &Sorted, gn: &str) -> Result<(), IoError> {
     let o = &s.order;
-    let g = type_group(ctx, file, gn, o.len(), 4)?;
+    let extra: &[Field] = if gn == "PartType4" { &ctx.meta.extra_star_fields } else { &[] };
+    let g = type_group(ctx, file, gn, o.len(), 4 + extra.len())?;
+    for f in extra {
+        let sp = Spec { name: &f.name, units: f.units, a_exp: f.a_exponent, desc: &f.description, physical: false };
+        match &f.data {
+            FieldData::Scalar(v) => ctx.float_ds(&g, gn, &sp, &gather(v, o), 1, false)?,
+            FieldData::Vector(v) => ctx.float_ds(&g, gn, &sp, &o.iter().flat_map(|&i| v[i]).collect::<Vec<_>>(), 3, false)?,
+        }
+    }
     ctx.float_ds(&g, gn, &spec("Coordinates", dims::LENGTH, 1.0, "Co-moving positions of the particles"), &flat3(&s.pos), 3, true)?;
     // Collisionless particles carry only the kicked velocity v_full (internal a² dx/dt)
     ctx.float_ds(

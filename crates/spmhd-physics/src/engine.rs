@@ -19,6 +19,16 @@ use spmhd_core::particles::{MhdFields, Particles, Vec3};
 use spmhd_core::timeline::{TimeLine, MAX_BIN};
 use std::marker::PhantomData;
 
+mod subgrid;
+pub use subgrid::{hashed_uniform, FieldOnStarFormation, SubgridModels, SubgridTotals};
+
+/// The collisionless species (gravity-only particles on their own time bins).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Species {
+    Dm,
+    Stars,
+}
+
 /// Integration settings (from `TimeIntegration:` and `SPH:`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct IntegratorParams {
@@ -59,6 +69,12 @@ pub struct State {
     /// Explicit end of each dark-matter particle's current step.
     #[serde(default)]
     pub ti_end_dm: Vec<u64>,
+    /// Explicit end of each star particle's current step.
+    #[serde(default)]
+    pub ti_end_stars: Vec<u64>,
+    /// Cumulative subgrid bookkeeping (radiated and injected energy, stars formed).
+    #[serde(default)]
+    pub subgrid: SubgridTotals,
     pub step: u64,
     pub initialised: bool,
     pub b_initial: Option<Vec<Vec3>>,
@@ -103,6 +119,8 @@ pub struct Engine<K: Kernel, M: MhdScheme> {
     /// Static box or expanding background (selected once per run).
     pub expansion: Box<dyn Expansion>,
     pub gravity: Option<Box<dyn SelfGravity>>,
+    /// Cooling, entropy floor, star formation and feedback (None: adiabatic).
+    pub subgrid: Option<SubgridModels>,
     empty_mhd: MhdFields,
     _k: PhantomData<K>,
 }
@@ -137,6 +155,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         };
         let ctx = LoopCtx::static_box(hydro.gamma, scene.mu_0, K::GAMMA[2], hydro.visc_beta, integ.cfl);
         let n_dm = particles.dm.len();
+        let n_stars = particles.stars.len();
         let state = State {
             particles,
             domain: scene.domain,
@@ -144,6 +163,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             ti_current: 0,
             ti_end: vec![0; n],
             ti_end_dm: vec![0; n_dm],
+            ti_end_stars: vec![0; n_stars],
+            subgrid: SubgridTotals::default(),
             step: 0,
             initialised: false,
             b_initial: if M::ACTIVE { scene.b_initial } else { None },
@@ -155,7 +176,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             name: scene.name,
             mu_0: scene.mu_0,
         };
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, empty_mhd: MhdFields::default(), _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), _k: PhantomData }
     }
 
     /// Uses an expanding background (the time-line coordinate becomes ln a: `IntegratorParams`
@@ -195,7 +216,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     /// Resumes from a restart state.
     pub fn from_state(state: State, hydro: HydroParams, integ: IntegratorParams, scheme: M) -> Self {
         let ctx = LoopCtx::static_box(hydro.gamma, state.mu_0, K::GAMMA[2], hydro.visc_beta, integ.cfl);
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, empty_mhd: MhdFields::default(), _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), _k: PhantomData }
     }
 
     pub fn time(&self) -> f64 {
@@ -234,11 +255,13 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let dt = f.drift;
         {
             let domain = self.state.domain;
-            let dm = &mut self.state.particles.dm;
-            for i in 0..dm.len() {
-                let mut x = dm.x[i] + dm.v_full[i] * f.drift;
-                domain.wrap(&mut x);
-                dm.x[i] = x;
+            let p = &mut self.state.particles;
+            for c in [&mut p.dm, &mut p.stars] {
+                for i in 0..c.len() {
+                    let mut x = c.x[i] + c.v_full[i] * f.drift;
+                    domain.wrap(&mut x);
+                    c.x[i] = x;
+                }
             }
         }
         let hp = &self.hydro;
@@ -250,7 +273,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             gas.x[i] = x;
             gas.v[i] += gas.a_hydro[i] * f.kick_hydro + gas.a_grav[i] * f.kick_grav;
             let du = gas.du_dt[i] * f.therm;
-            gas.u[i] = (gas.u[i] + du).max(0.5 * gas.u[i]).max(hp.u_min);
+            let du_cool = gas.du_dt_cool.get(i).map_or(0.0, |d| d * f.therm);
+            gas.u[i] = ((gas.u[i] + du).max(0.5 * gas.u[i]) + du_cool).max(hp.u_min);
             let w = (gas.dh_dt[i] / gas.h[i] * dt).clamp(-hp.log_max_h_change * 3.0, hp.log_max_h_change * 3.0);
             gas.h[i] = (gas.h[i] * w.exp()).min(hp.h_max);
             gas.rho[i] *= (-3.0 * w).exp();
@@ -296,49 +320,85 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if du < -0.5 * gas.u_full[i] {
             du = -0.5 * gas.u_full[i];
         }
-        gas.u_full[i] = (gas.u_full[i] + du).max(self.hydro.u_min);
+        // Cooling was solved implicitly over the whole step (never below the floor), so it is
+        // not limited here; what it removes is booked as radiated.
+        let du_cool = gas.du_dt_cool.get(i).map_or(0.0, |d| d * f.therm);
+        let u_old = gas.u_full[i];
+        gas.u_full[i] = (gas.u_full[i] + du + du_cool).max(self.hydro.u_min);
+        if du_cool != 0.0 {
+            self.state.subgrid.e_radiated -= gas.mass[i] * (gas.u_full[i] - u_old - du);
+        }
         if let Some(m) = gas.mhd.as_mut() {
             self.scheme.kick(m, i, f.therm);
         }
         gas.time.ti_kick[i] = ti;
     }
 
-    /// Kicks dark-matter particle i up to tick `ti` (gravity only).
-    fn kick_dm_to(&mut self, i: usize, ti: u64) {
-        let t0 = self.state.particles.dm.time.ti_kick[i];
+    /// Kicks collisionless particle i of species `s` up to tick `ti` (gravity only).
+    fn kick_collisionless_to(&mut self, s: Species, i: usize, ti: u64) {
+        let t0 = self.collisionless(s).time.ti_kick[i];
         if t0 == ti {
             return;
         }
         let f = self.factors(t0, ti);
-        let dm = &mut self.state.particles.dm;
-        dm.v_full[i] += dm.a_grav[i] * f.kick_grav;
-        dm.time.ti_kick[i] = ti;
+        let c = self.collisionless_mut(s);
+        c.v_full[i] += c.a_grav[i] * f.kick_grav;
+        c.time.ti_kick[i] = ti;
+    }
+
+    fn collisionless(&self, s: Species) -> &spmhd_core::particles::Collisionless {
+        match s {
+            Species::Dm => &self.state.particles.dm,
+            Species::Stars => &self.state.particles.stars,
+        }
+    }
+
+    fn collisionless_mut(&mut self, s: Species) -> &mut spmhd_core::particles::Collisionless {
+        match s {
+            Species::Dm => &mut self.state.particles.dm,
+            Species::Stars => &mut self.state.particles.stars,
+        }
+    }
+
+    fn ti_end_of(&mut self, s: Species) -> &mut Vec<u64> {
+        match s {
+            Species::Dm => &mut self.state.ti_end_dm,
+            Species::Stars => &mut self.state.ti_end_stars,
+        }
     }
 
     /// Gravitational accelerations of the active gas and dark-matter particles.
-    fn compute_gravity(&mut self, gas_active: &[usize], dm_active: &[usize]) -> Result<(), EngineError> {
+    /// Gravitational accelerations of the active gas, dark-matter and star particles (stars
+    /// are baryons: they take the gas softening, as in SWIFT).
+    fn compute_gravity(&mut self, gas_active: &[usize], dm_active: &[usize], star_active: &[usize]) -> Result<(), EngineError> {
         let Some(g) = self.gravity.as_ref() else { return Ok(()) };
         let a = self.ctx.a;
         let p = &self.state.particles;
-        let ng = p.gas.len();
-        let x: Vec<Vec3> = p.gas.x.iter().chain(&p.dm.x).cloned().collect();
-        let m: Vec<f64> = p.gas.mass.iter().chain(&p.dm.mass).cloned().collect();
+        let (ng, nd) = (p.gas.len(), p.dm.len());
+        let x: Vec<Vec3> = p.gas.x.iter().chain(&p.dm.x).chain(&p.stars.x).cloned().collect();
+        let m: Vec<f64> = p.gas.mass.iter().chain(&p.dm.mass).chain(&p.stars.mass).cloned().collect();
         let (eg, ed) = (g.softening(true, a), g.softening(false, a));
-        let eps: Vec<f64> = (0..x.len()).map(|k| if k < ng { eg } else { ed }).collect();
-        let targets: Vec<usize> = gas_active.iter().cloned().chain(dm_active.iter().map(|&i| i + ng)).collect();
+        let eps: Vec<f64> = (0..x.len()).map(|k| if k < ng || k >= ng + nd { eg } else { ed }).collect();
+        let targets: Vec<usize> = gas_active.iter().cloned().chain(dm_active.iter().map(|&i| i + ng)).chain(star_active.iter().map(|&i| i + ng + nd)).collect();
+        if targets.is_empty() {
+            return Ok(());
+        }
         let acc = g.accelerations(&x, &m, &eps, &targets, a);
         let (step, time) = (self.state.step, self.time());
         for (k, &t) in targets.iter().enumerate() {
             let v = acc[k];
+            let p = &mut self.state.particles;
+            let (slot, id) = if t < ng {
+                (&mut p.gas.a_grav[t], p.gas.id[t])
+            } else if t < ng + nd {
+                (&mut p.dm.a_grav[t - ng], p.dm.id[t - ng])
+            } else {
+                (&mut p.stars.a_grav[t - ng - nd], p.stars.id[t - ng - nd])
+            };
             if !v.iter().all(|c| c.is_finite()) {
-                let id = if t < ng { self.state.particles.gas.id[t] } else { self.state.particles.dm.id[t - ng] };
                 return Err(EngineError::NonFinite { step, time, field: "gravitational acceleration", id, value: v.norm() });
             }
-            if t < ng {
-                self.state.particles.gas.a_grav[t] = v;
-            } else {
-                self.state.particles.dm.a_grav[t - ng] = v;
-            }
+            *slot = v;
         }
         Ok(())
     }
@@ -355,28 +415,29 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         (2.0 * g.eta() * g.softening(gas, a) * a / a_phys).sqrt()
     }
 
-    /// New steps for the active dark-matter particles and their opening half-kick.
-    fn assign_steps_dm(&mut self, active: &[usize]) -> Result<(), EngineError> {
+    /// New steps for the active collisionless particles of species `s` and their opening
+    /// half-kick.
+    fn assign_steps_collisionless(&mut self, s: Species, active: &[usize]) -> Result<(), EngineError> {
         let tl = self.state.timeline;
         let ti = self.state.ti_current;
         let max_here = TimeLine::max_bin_at(ti);
         let time = self.time();
         for &i in active {
-            let dt_phys = self.grav_dt(&self.state.particles.dm.a_grav[i], false);
+            let dt_phys = self.grav_dt(&self.collisionless(s).a_grav[i], s == Species::Stars);
             let dt = match self.integ.fixed_dt {
                 Some(dt) => dt,
                 None => self.expansion.timeline_step(dt_phys, time).min(self.integ.dt_max),
             };
             if dt < self.integ.dt_min {
-                let dm = &self.state.particles.dm;
-                return Err(EngineError::DtTooSmall { dt, dt_min: self.integ.dt_min, id: dm.id[i], time, v_sig: 0.0, h: 0.0 });
+                let id = self.collisionless(s).id[i];
+                return Err(EngineError::DtTooSmall { dt, dt_min: self.integ.dt_min, id, time, v_sig: 0.0, h: 0.0 });
             }
             let b = tl.bin_for(dt).min(max_here).max(1).min(MAX_BIN);
-            let dm = &mut self.state.particles.dm;
-            dm.time.bin[i] = b;
-            dm.time.ti_begin[i] = ti;
-            self.state.ti_end_dm[i] = ti + (1u64 << b);
-            self.kick_dm_to(i, ti + (1u64 << (b - 1)));
+            let c = self.collisionless_mut(s);
+            c.time.bin[i] = b;
+            c.time.ti_begin[i] = ti;
+            self.ti_end_of(s)[i] = ti + (1u64 << b);
+            self.kick_collisionless_to(s, i, ti + (1u64 << (b - 1)));
         }
         Ok(())
     }
@@ -388,17 +449,21 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if !self.state.initialised {
             let all: Vec<usize> = (0..self.state.particles.gas.len()).collect();
             let all_dm: Vec<usize> = (0..self.state.particles.dm.len()).collect();
+            let all_stars: Vec<usize> = (0..self.state.particles.stars.len()).collect();
             self.state.ti_end_dm.resize(all_dm.len(), 0);
+            self.state.ti_end_stars.resize(all_stars.len(), 0);
             self.update_ctx();
             self.update_eos_all();
             if !all.is_empty() {
                 self.compute_forces(&all, true)?;
             }
-            self.compute_gravity(&all, &all_dm)?;
+            self.compute_gravity(&all, &all_dm, &all_stars)?;
             if !all.is_empty() {
                 self.assign_steps(&all)?;
             }
-            self.assign_steps_dm(&all_dm)?;
+            self.assign_steps_collisionless(Species::Dm, &all_dm)?;
+            self.assign_steps_collisionless(Species::Stars, &all_stars)?;
+            self.subgrid_end_of_step(&all);
             self.state.initialised = true;
             report.active = all.len();
             report.stats_due = self.take_output(true);
@@ -407,7 +472,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             return Ok(report);
         }
         // Next event: the earliest step end, or an output tick before it.
-        let mut ti_next = self.state.ti_end.iter().chain(&self.state.ti_end_dm).cloned().min().unwrap_or(ti_max).min(ti_max);
+        let mut ti_next = self.state.ti_end.iter().chain(&self.state.ti_end_dm).chain(&self.state.ti_end_stars).cloned().min().unwrap_or(ti_max).min(ti_max);
         if let Some(&t) = self.state.snapshot_ticks.first() {
             ti_next = ti_next.min(t);
         }
@@ -418,28 +483,35 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         self.drift_to(ti_next);
         let active: Vec<usize> = (0..self.state.ti_end.len()).filter(|&i| self.state.ti_end[i] == ti_next).collect();
         let active_dm: Vec<usize> = (0..self.state.ti_end_dm.len()).filter(|&i| self.state.ti_end_dm[i] == ti_next).collect();
-        if !active.is_empty() || !active_dm.is_empty() {
+        let active_stars: Vec<usize> = (0..self.state.ti_end_stars.len()).filter(|&i| self.state.ti_end_stars[i] == ti_next).collect();
+        if !active.is_empty() || !active_dm.is_empty() || !active_stars.is_empty() {
             if !active.is_empty() {
                 self.compute_forces(&active, false)?;
             }
-            self.compute_gravity(&active, &active_dm)?;
+            self.compute_gravity(&active, &active_dm, &active_stars)?;
             for &i in &active {
                 self.kick_to(i, ti_next);
                 self.reset_predicted(i);
             }
             for &i in &active_dm {
-                self.kick_dm_to(i, ti_next);
+                self.kick_collisionless_to(Species::Dm, i, ti_next);
+            }
+            for &i in &active_stars {
+                self.kick_collisionless_to(Species::Stars, i, ti_next);
             }
             if ti_next < ti_max {
                 if !active.is_empty() {
                     self.assign_steps(&active)?;
                 }
-                self.assign_steps_dm(&active_dm)?;
+                self.assign_steps_collisionless(Species::Dm, &active_dm)?;
+                self.assign_steps_collisionless(Species::Stars, &active_stars)?;
+                // Star formation and feedback change the particle set: last, after the limiter.
+                self.subgrid_end_of_step(&active);
             }
             self.state.step += 1;
         }
         report.step = self.state.step;
-        report.active = active.len() + active_dm.len();
+        report.active = active.len() + active_dm.len() + active_stars.len();
         report.time = self.time();
         report.dt = report.time - t_prev;
         report.stats_due = self.take_output(true);
@@ -615,6 +687,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if initial && self.integ.limiter && self.integ.fixed_dt.is_none() {
             self.limit_initial_bins(active, &mut new_bins);
         }
+        self.apply_cooling(active, &new_bins);
         for (k, &i) in active.iter().enumerate() {
             let b = new_bins[k];
             let gas = &mut self.state.particles.gas;

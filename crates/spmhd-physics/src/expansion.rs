@@ -25,11 +25,13 @@ pub struct Factors {
     pub kick_grav: f64,
     /// ∫dt/a² (u, h, B/ρ, ψ/c_h).
     pub therm: f64,
+    /// ∫dt: the elapsed cosmic time (subgrid rates, stellar ages).
+    pub time: f64,
 }
 
 impl Factors {
     pub fn uniform(dt: f64) -> Self {
-        Self { drift: dt, kick_hydro: dt, kick_grav: dt, therm: dt }
+        Self { drift: dt, kick_hydro: dt, kick_grav: dt, therm: dt, time: dt }
     }
 }
 
@@ -82,6 +84,7 @@ pub struct Comoving {
     drift: Vec<f64>,
     hydro: Vec<f64>,
     grav: Vec<f64>,
+    time: Vec<f64>,
     e_of_a: Vec<f64>,
 }
 
@@ -94,12 +97,13 @@ impl Comoving {
         let mut drift = vec![0.0; n + 1];
         let mut hydro = vec![0.0; n + 1];
         let mut grav = vec![0.0; n + 1];
+        let mut time = vec![0.0; n + 1];
         let mut es = vec![0.0; n + 1];
         // Integrands per d ln a: dt/dln a = 1/H.
         let f = |l: f64| {
             let a = l.exp();
             let inv_h = 1.0 / (h0 * e_of_a(a));
-            [inv_h / (a * a), inv_h * a.powf(-3.0 * (gamma - 1.0)), inv_h / a, e_of_a(a)]
+            [inv_h / (a * a), inv_h * a.powf(-3.0 * (gamma - 1.0)), inv_h / a, e_of_a(a), inv_h]
         };
         let mut prev = f(l0);
         es[0] = prev[3];
@@ -112,10 +116,11 @@ impl Comoving {
             drift[k] = drift[k - 1] + dln / 6.0 * (prev[0] + 4.0 * mid[0] + cur[0]);
             hydro[k] = hydro[k - 1] + dln / 6.0 * (prev[1] + 4.0 * mid[1] + cur[1]);
             grav[k] = grav[k - 1] + dln / 6.0 * (prev[2] + 4.0 * mid[2] + cur[2]);
+            time[k] = time[k - 1] + dln / 6.0 * (prev[4] + 4.0 * mid[4] + cur[4]);
             es[k] = cur[3];
             prev = cur;
         }
-        Self { ln_a0: l0, dln, h0, drift, hydro, grav, e_of_a: es }
+        Self { ln_a0: l0, dln, h0, drift, hydro, grav, time, e_of_a: es }
     }
 
     fn interp(&self, table: &[f64], ln_a: f64) -> f64 {
@@ -138,7 +143,7 @@ impl Expansion for Comoving {
     }
     fn factors(&self, t0: f64, t1: f64) -> Factors {
         let d = self.interp(&self.drift, t1) - self.interp(&self.drift, t0);
-        Factors { drift: d, kick_hydro: self.interp(&self.hydro, t1) - self.interp(&self.hydro, t0), kick_grav: self.interp(&self.grav, t1) - self.interp(&self.grav, t0), therm: d }
+        Factors { drift: d, kick_hydro: self.interp(&self.hydro, t1) - self.interp(&self.hydro, t0), kick_grav: self.interp(&self.grav, t1) - self.interp(&self.grav, t0), therm: d, time: self.interp(&self.time, t1) - self.interp(&self.time, t0) }
     }
     fn timeline_step(&self, dt: f64, time: f64) -> f64 {
         dt * self.hubble(time.exp())
@@ -161,7 +166,9 @@ mod tests {
         let grav = 2.0 * (a1.sqrt() - a0.sqrt());
         // hydro: ∫ a^{3/2−3(γ−1)} dln a = ∫ a^{−1/2} dln a for γ = 5/3.
         let hydro = 2.0 * (a0.powf(-0.5) - a1.powf(-0.5));
-        for (got, want) in [(f.drift, drift), (f.kick_grav, grav), (f.kick_hydro, hydro)] {
+        // cosmic time: t = (2/3) a^{3/2}/H0
+        let time = 2.0 / 3.0 * (a1.powf(1.5) - a0.powf(1.5));
+        for (got, want) in [(f.drift, drift), (f.kick_grav, grav), (f.kick_hydro, hydro), (f.time, time)] {
             // Linear interpolation of the cumulative table between knots of Δln a = 2.5e-4:
             // error ~ (Δln a)² × the integrand's curvature ~ 1e-7 relative.
             assert!((got / want - 1.0).abs() < 1e-6, "{got} vs {want}");

@@ -19,11 +19,16 @@ pub struct Totals {
     pub cross_helicity: f64,
     pub b_rms: f64,
     pub div_b_rel_max: f64,
+    /// Stellar mass.
+    pub m_stars: f64,
+    /// Cumulative energy radiated (cooling minus floor heating) and injected by feedback.
+    pub e_radiated: f64,
+    pub e_feedback: f64,
 }
 
 impl Totals {
-    pub const COLUMNS: [&'static str; 16] = [
-        "Step", "Time", "Mass", "Px", "Py", "Pz", "Ekin", "Etherm", "Emag", "Etot", "MeanR0", "MaxR0", "CrossHelicity", "Brms", "MaxRelDivB", "Pnorm",
+    pub const COLUMNS: [&'static str; 19] = [
+        "Step", "Time", "Mass", "Px", "Py", "Pz", "Ekin", "Etherm", "Emag", "Etot", "MeanR0", "MaxR0", "CrossHelicity", "Brms", "MaxRelDivB", "Pnorm", "Mstars", "Eradiated", "Efeedback",
     ];
     pub fn row(&self) -> Vec<f64> {
         vec![
@@ -43,6 +48,9 @@ impl Totals {
             self.b_rms,
             self.div_b_rel_max,
             self.momentum.norm(),
+            self.m_stars,
+            self.e_radiated,
+            self.e_feedback,
         ]
     }
 }
@@ -63,6 +71,13 @@ pub fn totals(p: &Particles, mu_0: f64) -> Totals {
         t.mass += m;
         t.momentum += m * p.dm.v_full[i];
         t.e_kin += 0.5 * m * p.dm.v_full[i].norm_squared();
+    }
+    for i in 0..p.stars.len() {
+        let m = p.stars.mass[i];
+        t.mass += m;
+        t.m_stars += m;
+        t.momentum += m * p.stars.v_full[i];
+        t.e_kin += 0.5 * m * p.stars.v_full[i].norm_squared();
     }
     if let Some(mhd) = g.mhd.as_ref() {
         let n = g.len().max(1) as f64;
