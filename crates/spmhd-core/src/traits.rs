@@ -113,6 +113,13 @@ pub trait Cooling: Send + Sync {
     fn u_floor(&self) -> f64 {
         0.0
     }
+    /// One-off specific energy [erg g⁻¹] to add to every gas particle for the global step that
+    /// takes the box from redshift `z_old` to `z_new` (EAGLE: hydrogen reionisation, non-zero
+    /// only for the step that crosses `EAGLECooling:H_reion_z`). The engine calls it once per
+    /// step; models without such an injection keep the default 0.
+    fn reionisation_energy(&self, _z_old: f64, _z_new: f64) -> f64 {
+        0.0
+    }
 }
 
 /// An effective equation of state imposed as a minimum energy (EAGLE entropy floor).

@@ -268,8 +268,15 @@ fn y_metal_free(he: f64) -> f64 {
     rates::he_to_h_number_ratio(1.0 - he, he)
 }
 
-/// Generate one redshift slice from the rate module.
+/// Generate one redshift slice from the rate module (Compton exchange with the CMB included).
 pub fn generate_slice(grid: &TableGrid, z: f64, uvb: &UvBackground) -> TableSlice {
+    generate_slice_opts(grid, z, uvb, true)
+}
+
+/// As [`generate_slice`]; `compton = false` leaves the CMB Compton term out of the metal-free
+/// net rates (the layout of Wiersma's redshift-invariant `z_photodis` / `z_8.989nocompton`
+/// files, to which the reader adds Compton analytically).
+pub fn generate_slice_opts(grid: &TableGrid, z: f64, uvb: &UvBackground, compton: bool) -> TableSlice {
     let (nt, nn, nhe, nu) = (grid.log_t.len(), grid.log_nh.len(), grid.he_fractions.len(), grid.log_u.len());
     let solar = solar_mass_fractions();
     let y_sun = solar[1] / (HE_OVER_H_MASS * solar[0]);
@@ -287,7 +294,7 @@ pub fn generate_slice(grid: &TableGrid, z: f64, uvb: &UvBackground) -> TableSlic
             let mut lu_of_t = Vec::with_capacity(nt);
             for (it, &lt) in grid.log_t.iter().enumerate() {
                 let t = 10f64.powf(lt);
-                let c = rates::equilibrium_cooling(n_h, t, z, y, uvb, true);
+                let c = rates::equilibrium_cooling(n_h, t, z, y, uvb, compton);
                 let k = (ih * nt + it) * nn + jn;
                 net[k] = c.lambda_net_over_nh2;
                 ne[k] = c.x_e;
@@ -355,6 +362,13 @@ fn h5err(p: &Path) -> impl Fn(hdf5::Error) -> TableError + '_ {
 /// Write a slice as `dir/z_%.3f.hdf5`; returns the path.
 pub fn write_slice(dir: &Path, s: &TableSlice) -> Result<PathBuf, TableError> {
     let path = dir.join(table_file_name(s.redshift));
+    write_slice_as(&path, s)?;
+    Ok(path)
+}
+
+/// Write a slice to an explicit file name (used for the redshift-invariant tables).
+pub fn write_slice_as(path: &Path, s: &TableSlice) -> Result<(), TableError> {
+    let path = path.to_path_buf();
     let e = h5err(&path);
     let f = hdf5::File::create(&path).map_err(&e)?;
     let f32v = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
@@ -394,8 +408,7 @@ pub fn write_slice(dir: &Path, s: &TableSlice) -> Result<PathBuf, TableError> {
     })()
     .map_err(&e)?;
     drop(f);
-    let out = path.clone();
-    Ok(out)
+    Ok(())
 }
 
 /// Read one table file (generated or a real Wiersma et al. file).
