@@ -9,6 +9,7 @@
 pub mod cooling;
 pub mod entropy_floor;
 pub mod none;
+pub mod star_formation;
 
 #[cfg(test)]
 pub(crate) mod test_support;

@@ -1,0 +1,3 @@
+//! Star formation models: [`eagle`] (feature `subgrid-eagle`).
+
+pub mod eagle;
