@@ -166,4 +166,10 @@ pub trait Feedback: Send + Sync {
     fn mass_return(&self, _star: &StarState, _age0: f64, _age1: f64) -> (f64, f64) {
         (0.0, 0.0)
     }
+    /// Energy [erg] to deposit deterministically (kernel-weighted) between ages `age0` and
+    /// `age1` [s], in addition to [`Feedback::energy`] (EAGLE: SNIa, whose energy SWIFT's
+    /// EAGLE_thermal model injects in every step rather than stochastically). 0 by default.
+    fn deterministic_energy(&self, _star: &StarState, _age0: f64, _age1: f64) -> f64 {
+        0.0
+    }
 }

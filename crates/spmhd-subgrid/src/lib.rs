@@ -8,6 +8,7 @@
 
 pub mod cooling;
 pub mod entropy_floor;
+pub mod feedback;
 pub mod none;
 pub mod star_formation;
 
