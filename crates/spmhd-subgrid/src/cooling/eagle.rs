@@ -233,16 +233,12 @@ pub struct EagleTables {
     log_u: Axis,
     log_nh: Axis,
     he: Axis,
-    /// −Λ_H+He/n_H² [erg cm³ s⁻¹].
-    heat_free: Vec<f32>,
-    /// n_e/n_H of the metal-free gas.
-    ne_free: Vec<f32>,
+    /// Interleaved pairs (−Λ_H+He/n_H² [erg cm³ s⁻¹], metal-free n_e/n_H), [slot][n_H][He][T][2].
+    free: Vec<f32>,
     /// log10 T(u) [K].
     log_temp: Vec<f32>,
-    /// Solar n_e/n_H.
-    ne_solar: Vec<f32>,
-    /// −Σ_el w_el Λ_el,⊙/n_H².
-    heat_metal: Vec<f32>,
+    /// Interleaved pairs (solar n_e/n_H, −Σ_el w_el Λ_el,⊙/n_H²), [slot][n_H][T][2].
+    metal: Vec<f32>,
     /// Solar mass fractions H, He, C, N, O, Ne, Mg, Si, S, Ca, Fe of the tables.
     pub solar: [f64; 11],
     /// Σ of the nine solar metal mass fractions.
@@ -298,11 +294,9 @@ impl EagleTables {
             log_u: Axis::new(first.log_u.clone()),
             log_nh: Axis::new(first.log_nh.clone()),
             he: Axis::new(first.he_fractions.clone()),
-            heat_free: vec![0.0; nslot * nn * nhe * nt],
-            ne_free: vec![0.0; nslot * nn * nhe * nt],
+            free: vec![0.0; 2 * nslot * nn * nhe * nt],
             log_temp: vec![0.0; nslot * nn * nhe * nu],
-            ne_solar: vec![0.0; nslot * nn * nt],
-            heat_metal: vec![0.0; nslot * nn * nt],
+            metal: vec![0.0; 2 * nslot * nn * nt],
             solar,
             z_solar,
         };
@@ -312,8 +306,8 @@ impl EagleTables {
                     let base = ((slot * nn + jn) * nhe + ih) * nt;
                     for it in 0..nt {
                         let k = (ih * nt + it) * nn + jn;
-                        t.heat_free[base + it] = -s.metal_free_net[k] as f32;
-                        t.ne_free[base + it] = s.metal_free_ne[k] as f32;
+                        t.free[2 * (base + it)] = -s.metal_free_net[k] as f32;
+                        t.free[2 * (base + it) + 1] = s.metal_free_ne[k] as f32;
                     }
                     let base_u = ((slot * nn + jn) * nhe + ih) * nu;
                     for iu in 0..nu {
@@ -324,9 +318,9 @@ impl EagleTables {
                 let base = (slot * nn + jn) * nt;
                 for it in 0..nt {
                     let k = it * nn + jn;
-                    t.ne_solar[base + it] = s.solar_ne[k] as f32;
+                    t.metal[2 * (base + it)] = s.solar_ne[k] as f32;
                     let m: f64 = s.element_net.iter().zip(weights).map(|(e, w)| w * e[k]).sum();
-                    t.heat_metal[base + it] = -m as f32;
+                    t.metal[2 * (base + it) + 1] = -m as f32;
                 }
             }
         }
@@ -700,6 +694,20 @@ impl EagleCooling {
         acc
     }
 
+    /// As [`Self::interp`] for a table of interleaved pairs.
+    #[inline(always)]
+    fn interp_pair(tab: &[f32], stride: usize, corners: &[usize], weights: &[f64], i: usize, f: f64) -> (f64, f64) {
+        let (mut a, mut b) = (0.0, 0.0);
+        for (c, w) in corners.iter().zip(weights) {
+            let k = 2 * (c * stride + i);
+            let q = &tab[k..k + 4];
+            let (a0, b0, a1, b1) = (q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
+            a += w * (a0 + f * (a1 - a0));
+            b += w * (b0 + f * (b1 - b0));
+        }
+        (a, b)
+    }
+
     #[inline(always)]
     fn log_temperature(&self, p: &Point, log10_u: f64) -> f64 {
         let t = &self.tables;
@@ -723,13 +731,11 @@ impl EagleCooling {
         let (it, ft) = t.log_t.locate(log_t);
         let c3 = &p.c3[..p.n3];
         let w3 = &p.w3[..p.n3];
-        let mut lambda = Self::interp(&t.heat_free, nt, c3, w3, it, ft);
-        let x_e = Self::interp(&t.ne_free, nt, c3, w3, it, ft);
+        let (mut lambda, x_e) = Self::interp_pair(&t.free, nt, c3, w3, it, ft);
         if p.metal_ratio > 0.0 {
             let c2 = &p.c2[..p.n2];
             let w2 = &p.w2[..p.n2];
-            let ne_sun = Self::interp(&t.ne_solar, nt, c2, w2, it, ft);
-            let metal = Self::interp(&t.heat_metal, nt, c2, w2, it, ft);
+            let (ne_sun, metal) = Self::interp_pair(&t.metal, nt, c2, w2, it, ft);
             let ne_ratio = if ne_sun > 0.0 { x_e / ne_sun } else { 1.0 };
             lambda += metal * ne_ratio * p.metal_ratio;
         }

@@ -449,10 +449,20 @@ fn builder_reads_the_section_and_reports_bad_directories() {
     assert!(e.contains("EAGLECooling:He_reion_z_sigma"), "{e}");
 }
 
-/// Nanoseconds per `cool` call (printed, not asserted): a mix of slowly cooling (explicit)
-/// and rapidly cooling (bisection) particles at various densities and redshifts.
+/// CPU time of this thread [ns] from /proc/thread-self/schedstat (on-CPU time, so the figure
+/// is not inflated by other processes sharing the cores); wall time where unavailable.
+fn thread_cpu_ns(wall0: std::time::Instant) -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|t| t.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()))
+        .unwrap_or_else(|| wall0.elapsed().as_nanos() as f64)
+}
+
+/// Nanoseconds per `cool` call (printed, not asserted; on-CPU time): a mix of slowly cooling
+/// (explicit) and rapidly cooling (bisection) particles at various densities and redshifts.
 #[test]
 fn cool_call_cost() {
+    let wall = std::time::Instant::now();
     let m = model_with(EagleCoolingParams::default(), Some(flamingo()));
     let mut states = Vec::new();
     for i in 0..64 {
@@ -462,14 +472,48 @@ fn cool_call_cost() {
     for (label, dt_scale) in [("explicit (Δt = 1e-3 t_cool)", 1e-3), ("implicit (Δt = 10 t_cool)", 10.0)] {
         let dts: Vec<f64> = states.iter().map(|s| dt_scale * s.u / m.du_dt(s).abs()).collect();
         let reps = 400;
-        let t0 = std::time::Instant::now();
+        let t0 = thread_cpu_ns(wall);
         let mut acc = 0.0;
         for _ in 0..reps {
             for (s, &dt) in states.iter().zip(&dts) {
                 acc += m.cool(std::hint::black_box(s), dt);
             }
         }
-        let ns = t0.elapsed().as_nanos() as f64 / (reps * states.len()) as f64;
+        let ns = (thread_cpu_ns(wall) - t0) / (reps * states.len()) as f64;
         eprintln!("cool(): {ns:.0} ns per call, {label} [checksum {acc:.3e}]");
     }
+    // One rate evaluation (particle set-up + one table look-up of T(u), Λ, n_e).
+    let reps = 4000;
+    let t0 = thread_cpu_ns(wall);
+    let mut acc = 0.0;
+    for _ in 0..reps {
+        for s in &states {
+            acc += m.du_dt(std::hint::black_box(s));
+        }
+    }
+    let ns = (thread_cpu_ns(wall) - t0) / (reps * states.len()) as f64;
+    eprintln!("du_dt(): {ns:.0} ns per call (one rate evaluation) [checksum {acc:.3e}]");
+}
+
+/// Hot-cache cost of one rate evaluation and of the per-particle set-up (one state repeated;
+/// `cargo test --release -p spmhd-subgrid -- --ignored --nocapture rate_evaluation`).
+#[test]
+#[ignore]
+fn rate_evaluation_cost_hot_cache() {
+    let wall = std::time::Instant::now();
+    let m = model();
+    let s = gas(1e-3, u_of_t(1e5), 0.01, 1.3);
+    let p = m.point(&s);
+    let n = 2_000_000;
+    let t0 = thread_cpu_ns(wall);
+    let mut acc = 0.0;
+    for i in 0..n {
+        acc += m.heating(&p, std::hint::black_box(13.0 + 1e-7 * (i % 1000) as f64)).0;
+    }
+    let t1 = thread_cpu_ns(wall);
+    for _ in 0..n {
+        acc += m.point(std::hint::black_box(&s)).ratefact;
+    }
+    let t2 = thread_cpu_ns(wall);
+    eprintln!("heating: {:.1} ns, point: {:.1} ns [{acc:e}]", (t1 - t0) / n as f64, (t2 - t1) / n as f64);
 }
