@@ -332,8 +332,9 @@ impl EagleTables {
     pub fn read_dir(dir: &Path, s_over_si: f64, ca_over_si: f64) -> Result<Self, TableError> {
         let all = tables::CoolingTables::read_dir(dir)?;
         let last = all.slices.last().map(|s| s.redshift).unwrap_or(0.0);
-        let photodis = tables::read_slice(&dir.join(PHOTODIS_FILE))?;
-        let nocompton = tables::read_slice(&dir.join(nocompton_file_name(last)))?;
+        let first = all.slices.first();
+        let photodis = tables::read_slice_like(&dir.join(PHOTODIS_FILE), first)?;
+        let nocompton = tables::read_slice_like(&dir.join(nocompton_file_name(last)), first)?;
         Self::from_slices(all.slices, photodis, nocompton, s_over_si, ca_over_si)
     }
 

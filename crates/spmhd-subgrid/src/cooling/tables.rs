@@ -413,17 +413,39 @@ pub fn write_slice_as(path: &Path, s: &TableSlice) -> Result<(), TableError> {
 
 /// Read one table file (generated or a real Wiersma et al. file).
 pub fn read_slice(path: &Path) -> Result<TableSlice, TableError> {
+    read_slice_like(path, None)
+}
+
+/// As [`read_slice`]; where `template` is given, grid axes and solar abundances missing from
+/// the file are taken from it (SWIFT reads them from `z_0.000.hdf5` only, so the
+/// redshift-invariant files need not carry them).
+pub fn read_slice_like(path: &Path, template: Option<&TableSlice>) -> Result<TableSlice, TableError> {
     let e = h5err(path);
     let f = hdf5::File::open(path).map_err(&e)?;
     let rd = |name: &str| -> Result<Vec<f64>, TableError> {
         f.dataset(name).and_then(|d| d.read_raw::<f64>()).map_err(|x| TableError::Hdf5(path.to_path_buf(), format!("{name}: {x}")))
     };
-    let log_t = rd("/Solar/Temperature_bins")?;
-    let log_nh = rd("/Solar/Hydrogen_density_bins")?;
-    let he_fractions = rd("/Metal_free/Helium_mass_fraction_bins")?;
-    let log_u = rd("/Metal_free/Temperature/Energy_density_bins")?;
-    let solar_mass_fractions = rd("/Header/Abundances/Solar_mass_fractions")?;
-    let redshift = if f.link_exists("/Header/Redshift") {
+    // Whether every component of an absolute path exists (H5Lexists needs the parents).
+    let has = |name: &str| -> bool {
+        let mut cur = String::new();
+        name.trim_start_matches('/').split('/').all(|c| {
+            cur.push('/');
+            cur.push_str(c);
+            f.link_exists(&cur)
+        })
+    };
+    let axis = |name: &str, fallback: Option<&Vec<f64>>| -> Result<Vec<f64>, TableError> {
+        match fallback {
+            Some(v) if !has(name) => Ok(v.clone()),
+            _ => rd(name),
+        }
+    };
+    let log_t = axis("/Solar/Temperature_bins", template.map(|t| &t.log_t))?;
+    let log_nh = axis("/Solar/Hydrogen_density_bins", template.map(|t| &t.log_nh))?;
+    let he_fractions = axis("/Metal_free/Helium_mass_fraction_bins", template.map(|t| &t.he_fractions))?;
+    let log_u = axis("/Metal_free/Temperature/Energy_density_bins", template.map(|t| &t.log_u))?;
+    let solar_mass_fractions = axis("/Header/Abundances/Solar_mass_fractions", template.map(|t| &t.solar_mass_fractions))?;
+    let redshift = if has("/Header/Redshift") {
         rd("/Header/Redshift")?[0]
     } else {
         f64::NAN

@@ -430,6 +430,27 @@ fn builder_reads_the_section_and_reports_bad_directories() {
     let cfg = config_with(&format!("EAGLECooling: {{ dir_name: \"{}\" }}", tmp.path().display()));
     let e = build(&ModelContext { config: &cfg }).err().unwrap().to_string();
     assert!(e.contains("EAGLECooling:dir_name") && e.contains(PHOTODIS_FILE), "{e}");
+    // Invariant tables may omit the axes (SWIFT reads them from z_0.000 only): write both
+    // with the rate datasets only and the directory loads.
+    let (_, photo, noc) = generate_slices(&grid, &generated_uv_background());
+    for (name, sl) in [(PHOTODIS_FILE.to_string(), &photo), (nocompton_file_name(1.0), &noc)] {
+        let f = hdf5::File::create(tmp.path().join(name)).unwrap();
+        let put = |g: &hdf5::Group, n: &str, shape: &[usize], v: &[f64]| {
+            let v32: Vec<f32> = v.iter().map(|&x| x as f32).collect();
+            g.new_dataset::<f32>().shape(shape.to_vec()).create(n).unwrap().write_raw(&v32).unwrap();
+        };
+        let (nt, nn, nhe, nu) = (sl.log_t.len(), sl.log_nh.len(), sl.he_fractions.len(), sl.log_u.len());
+        let mf = f.create_group("Metal_free").unwrap();
+        put(&mf, "Net_Cooling", &[nhe, nt, nn], &sl.metal_free_net);
+        put(&mf, "Electron_density_over_n_h", &[nhe, nt, nn], &sl.metal_free_ne);
+        put(&mf.create_group("Temperature").unwrap(), "Temperature", &[nhe, nu, nn], &sl.metal_free_temperature);
+        put(&f.create_group("Solar").unwrap(), "Electron_density_over_n_h", &[nt, nn], &sl.solar_ne);
+        for (el, tab) in tables::ELEMENT_NAMES.iter().zip(&sl.element_net) {
+            put(&f.create_group(el).unwrap(), "Net_Cooling", &[nt, nn], tab);
+        }
+    }
+    let m = build(&ModelContext { config: &cfg }).unwrap();
+    assert!(m.cool(&gas(1e-2, u_of_t(1e6), 0.0, 12.0), 1e13) > 0.0);
     // A table file lacking a dataset: the error names the file and the dataset.
     let p = tmp.path().join("z_1.000.hdf5");
     std::fs::remove_file(&p).unwrap();
