@@ -43,7 +43,11 @@
 //! u₀ + Λ₀ Δt is taken; otherwise u_new = u₀ + Δt Λ_heat(u_new) n_H²/ρ is solved by bisection:
 //! bracket by factors of 1.5, then halve until the relative bracket width is below 10⁻⁶ (at most
 //! 150 iterations each; SWIFT aborts if that fails, here the last upper bound is returned). The
-//! result is max(u_new, u_min, `state.u_floor`).
+//! result is max(u_new, u_min, `state.u_floor`). One addition to SWIFT: an explicit step whose
+//! end point has Λ of the opposite sign (it crossed an equilibrium; SWIFT can overshoot it by up
+//! to 5 %) is redone by bisection, at the cost of one more rate evaluation per explicit call.
+//! SWIFT's later limits on Δu (the 1.5 Δu / 2.5 Δu checks tied to its kick/drift structure) are
+//! left to the engine.
 //!
 //! # Reionisation
 //! * He II: the energy ½ E_He [erf((z + |Δz| − z_c)/(√2σ)) − erf((z − z_c)/(√2σ))] with
@@ -56,8 +60,9 @@
 //! Produced by [`super::tables`] (KWH96 primordial equilibrium with a power-law UV background,
 //! Wiersma's CIE metal curve split over the elements, see that module) on the Wiersma grid:
 //! 176 T × 41 n_H × 7 He × 176 u, the 49 redshifts z_i = 10^(0.020823 i) − 1 (i = 0…48, the
-//! spacing of the Wiersma release, z = 0…8.989; 1.6 s to generate), plus the two invariant
-//! tables: `z_photodis` (no UV background, no Compton) and `z_8.989nocompton` (the z = 8.989
+//! spacing of the Wiersma release, z = 0…8.989; 2–4 s to generate on a loaded 2-core
+//! machine), plus the two invariant tables: `z_photodis` (no UV background, no Compton) and
+//! `z_8.989nocompton` (the z = 8.989
 //! background without Compton). The background is on at every table redshift (the KWH96
 //! evolution 4/(1+z) above z = 3). They are cached in `$SPMHD_CACHE/` or, if unset,
 //! `<tmp>/spmhd-cache/`, under `eagle-cooling-generated-v<N>/`, generated into a temporary
