@@ -268,8 +268,15 @@ fn y_metal_free(he: f64) -> f64 {
     rates::he_to_h_number_ratio(1.0 - he, he)
 }
 
-/// Generate one redshift slice from the rate module.
+/// Generate one redshift slice from the rate module (Compton exchange with the CMB included).
 pub fn generate_slice(grid: &TableGrid, z: f64, uvb: &UvBackground) -> TableSlice {
+    generate_slice_opts(grid, z, uvb, true)
+}
+
+/// As [`generate_slice`]; `compton = false` leaves the CMB Compton term out of the metal-free
+/// net rates (the layout of Wiersma's redshift-invariant `z_photodis` / `z_8.989nocompton`
+/// files, to which the reader adds Compton analytically).
+pub fn generate_slice_opts(grid: &TableGrid, z: f64, uvb: &UvBackground, compton: bool) -> TableSlice {
     let (nt, nn, nhe, nu) = (grid.log_t.len(), grid.log_nh.len(), grid.he_fractions.len(), grid.log_u.len());
     let solar = solar_mass_fractions();
     let y_sun = solar[1] / (HE_OVER_H_MASS * solar[0]);
@@ -287,7 +294,7 @@ pub fn generate_slice(grid: &TableGrid, z: f64, uvb: &UvBackground) -> TableSlic
             let mut lu_of_t = Vec::with_capacity(nt);
             for (it, &lt) in grid.log_t.iter().enumerate() {
                 let t = 10f64.powf(lt);
-                let c = rates::equilibrium_cooling(n_h, t, z, y, uvb, true);
+                let c = rates::equilibrium_cooling(n_h, t, z, y, uvb, compton);
                 let k = (ih * nt + it) * nn + jn;
                 net[k] = c.lambda_net_over_nh2;
                 ne[k] = c.x_e;
@@ -355,6 +362,13 @@ fn h5err(p: &Path) -> impl Fn(hdf5::Error) -> TableError + '_ {
 /// Write a slice as `dir/z_%.3f.hdf5`; returns the path.
 pub fn write_slice(dir: &Path, s: &TableSlice) -> Result<PathBuf, TableError> {
     let path = dir.join(table_file_name(s.redshift));
+    write_slice_as(&path, s)?;
+    Ok(path)
+}
+
+/// Write a slice to an explicit file name (used for the redshift-invariant tables).
+pub fn write_slice_as(path: &Path, s: &TableSlice) -> Result<(), TableError> {
+    let path = path.to_path_buf();
     let e = h5err(&path);
     let f = hdf5::File::create(&path).map_err(&e)?;
     let f32v = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
@@ -394,23 +408,44 @@ pub fn write_slice(dir: &Path, s: &TableSlice) -> Result<PathBuf, TableError> {
     })()
     .map_err(&e)?;
     drop(f);
-    let out = path.clone();
-    Ok(out)
+    Ok(())
 }
 
 /// Read one table file (generated or a real Wiersma et al. file).
 pub fn read_slice(path: &Path) -> Result<TableSlice, TableError> {
+    read_slice_like(path, None)
+}
+
+/// As [`read_slice`]; where `template` is given, grid axes and solar abundances missing from
+/// the file are taken from it (SWIFT reads them from `z_0.000.hdf5` only, so the
+/// redshift-invariant files need not carry them).
+pub fn read_slice_like(path: &Path, template: Option<&TableSlice>) -> Result<TableSlice, TableError> {
     let e = h5err(path);
     let f = hdf5::File::open(path).map_err(&e)?;
     let rd = |name: &str| -> Result<Vec<f64>, TableError> {
         f.dataset(name).and_then(|d| d.read_raw::<f64>()).map_err(|x| TableError::Hdf5(path.to_path_buf(), format!("{name}: {x}")))
     };
-    let log_t = rd("/Solar/Temperature_bins")?;
-    let log_nh = rd("/Solar/Hydrogen_density_bins")?;
-    let he_fractions = rd("/Metal_free/Helium_mass_fraction_bins")?;
-    let log_u = rd("/Metal_free/Temperature/Energy_density_bins")?;
-    let solar_mass_fractions = rd("/Header/Abundances/Solar_mass_fractions")?;
-    let redshift = if f.link_exists("/Header/Redshift") {
+    // Whether every component of an absolute path exists (H5Lexists needs the parents).
+    let has = |name: &str| -> bool {
+        let mut cur = String::new();
+        name.trim_start_matches('/').split('/').all(|c| {
+            cur.push('/');
+            cur.push_str(c);
+            f.link_exists(&cur)
+        })
+    };
+    let axis = |name: &str, fallback: Option<&Vec<f64>>| -> Result<Vec<f64>, TableError> {
+        match fallback {
+            Some(v) if !has(name) => Ok(v.clone()),
+            _ => rd(name),
+        }
+    };
+    let log_t = axis("/Solar/Temperature_bins", template.map(|t| &t.log_t))?;
+    let log_nh = axis("/Solar/Hydrogen_density_bins", template.map(|t| &t.log_nh))?;
+    let he_fractions = axis("/Metal_free/Helium_mass_fraction_bins", template.map(|t| &t.he_fractions))?;
+    let log_u = axis("/Metal_free/Temperature/Energy_density_bins", template.map(|t| &t.log_u))?;
+    let solar_mass_fractions = axis("/Header/Abundances/Solar_mass_fractions", template.map(|t| &t.solar_mass_fractions))?;
+    let redshift = if has("/Header/Redshift") {
         rd("/Header/Redshift")?[0]
     } else {
         f64::NAN
