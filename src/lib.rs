@@ -21,7 +21,7 @@ pub extern crate spmhd_subgrid;
 #[cfg(any(feature = "hydro-sphenix", feature = "mhd-direct-induction", feature = "gravity-treepm"))]
 #[allow(unused_imports)]
 use spmhd_physics as _;
-#[cfg(any(feature = "cooling-none", feature = "subgrid-none"))]
+#[cfg(any(feature = "cooling-none", feature = "subgrid-none", feature = "cooling-eagle", feature = "subgrid-eagle"))]
 #[allow(unused_imports)]
 use spmhd_subgrid as _;
 
@@ -32,6 +32,8 @@ pub const FEATURES: &[(&str, bool)] = &[
     ("gravity-treepm", cfg!(feature = "gravity-treepm")),
     ("cooling-none", cfg!(feature = "cooling-none")),
     ("subgrid-none", cfg!(feature = "subgrid-none")),
+    ("cooling-eagle", cfg!(feature = "cooling-eagle")),
+    ("subgrid-eagle", cfg!(feature = "subgrid-eagle")),
 ];
 
 /// Whether a catalogue feature string ("(always)" or a cargo feature) is enabled.

@@ -35,7 +35,7 @@ fn every_table_3_1_variant_runs_at_tiny_n() {
     for name in VARIANTS {
         let tmp = tempfile::tempdir().unwrap();
         let path = dir.join(format!("{name}.yml"));
-        let ov: Vec<String> = ["InitialConditions:resolution=6", "Gravity:mesh_side_length=8", "Cosmology:a_end=0.03", "Snapshots:scale_factor_first=0.03", "Snapshots:invoke_fof=0"].iter().map(|s| s.to_string()).collect();
+        let ov: Vec<String> = ["InitialConditions:resolution=6", "Gravity:mesh_side_length=16", "Cosmology:a_end=0.03", "Snapshots:scale_factor_first=0.03", "Snapshots:invoke_fof=0"].iter().map(|s| s.to_string()).collect();
         let cfg = Config::load(path.to_str().unwrap(), &ov).unwrap_or_else(|e| panic!("{name}: {e}"));
         let (s, reports) = run_with_reports(2, &cfg, tmp.path(), false);
         assert!(reports.len() >= 3, "{name}: only {} steps", reports.len());

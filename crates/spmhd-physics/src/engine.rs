@@ -481,6 +481,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
         let t_prev = self.time();
         self.drift_to(ti_next);
+        self.reionisation(t_prev);
         let active: Vec<usize> = (0..self.state.ti_end.len()).filter(|&i| self.state.ti_end[i] == ti_next).collect();
         let active_dm: Vec<usize> = (0..self.state.ti_end_dm.len()).filter(|&i| self.state.ti_end_dm[i] == ti_next).collect();
         let active_stars: Vec<usize> = (0..self.state.ti_end_stars.len()).filter(|&i| self.state.ti_end_stars[i] == ti_next).collect();

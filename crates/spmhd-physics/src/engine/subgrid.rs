@@ -194,6 +194,30 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
     }
 
+    /// One-off heating of every gas particle for the step from `t_prev` to now (EAGLE hydrogen
+    /// reionisation when the box crosses `EAGLECooling:H_reion_z`).
+    pub(super) fn reionisation(&mut self, t_prev: f64) {
+        let Some(s) = self.subgrid.as_ref() else { return };
+        if !s.thermal || !self.expansion.cosmological() {
+            return;
+        }
+        let (z_old, z_new) = (1.0 / self.expansion.a(t_prev) - 1.0, 1.0 / self.ctx.a - 1.0);
+        let du = s.cooling.reionisation_energy(z_old, z_new);
+        if !(du > 0.0) {
+            return;
+        }
+        let du_c = du / s.conv(self.ctx.a, self.hydro.gamma).u;
+        let gas = &mut self.state.particles.gas;
+        let mut e = 0.0;
+        for i in 0..gas.len() {
+            gas.u[i] += du_c;
+            gas.u_full[i] += du_c;
+            e += gas.mass[i] * du_c;
+        }
+        self.state.subgrid.e_radiated -= e;
+        self.update_eos_all();
+    }
+
     /// Star formation, then feedback; run at the end of a step (indices change here).
     pub(super) fn subgrid_end_of_step(&mut self, active: &[usize]) {
         let Some(s) = self.subgrid.as_ref() else { return };
@@ -331,7 +355,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let stars = &self.state.particles.stars;
         let Some(sf) = stars.star.as_ref() else { return };
         // Energy and mass of each star's age interval since the last call.
-        let mut work: Vec<(usize, f64, f64, f64)> = Vec::new();
+        let mut work: Vec<(usize, f64, f64, f64, f64)> = Vec::new();
         for k in 0..stars.len() {
             let t0 = sf.feedback_time[k];
             if t0 >= t_now {
@@ -341,20 +365,21 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let age1 = self.expansion.factors(sf.birth_time[k], t_now).time * c.time;
             let st = StarState { birth_mass: sf.initial_mass[k] * c.mass, metallicity: sf.metallicity[k], birth_density: sf.birth_density[k] * s.conv(sf.birth_scale_factor[k], self.hydro.gamma).rho, x_h };
             let e = s.feedback.energy(&st, age0, age1) / c.energy;
+            let e_det = s.feedback.deterministic_energy(&st, age0, age1) / c.energy;
             let (dm, dz) = s.feedback.mass_return(&st, age0, age1);
-            work.push((k, e, (dm / c.mass).min(0.9 * stars.mass[k]), dz / c.mass));
+            work.push((k, e, e_det, (dm / c.mass).min(0.9 * stars.mass[k]), dz / c.mass));
         }
         for &(k, ..) in &work {
             self.state.particles.stars.star.as_mut().unwrap().feedback_time[k] = t_now;
         }
-        let work: Vec<_> = work.into_iter().filter(|w| w.1 > 0.0 || w.2 > 0.0).collect();
+        let work: Vec<_> = work.into_iter().filter(|w| w.1 > 0.0 || w.2 > 0.0 || w.3 > 0.0).collect();
         if work.is_empty() {
             return;
         }
         let (grid, _) = self.build_grid();
         let b_min = active.iter().map(|&i| self.state.particles.gas.time.bin[i]).min().unwrap_or(1).max(1);
         let mut heated: Vec<usize> = Vec::new();
-        for (k, e, dm, dz) in work {
+        for (k, e, e_det, dm, dz) in work {
             let stars = &self.state.particles.stars;
             let xs = stars.x[k];
             let vs = stars.v_full[k];
@@ -381,7 +406,6 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let sid = stars.id[k];
             // Energy.
             let mut injected = 0.0;
-            let mut events = 0u64;
             let mut du: Vec<(usize, f64)> = Vec::new();
             if e > 0.0 {
                 match du_event {
@@ -400,12 +424,18 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                     }
                 }
             }
+            let n_events = du.len() as u64;
+            // Deterministic energy (EAGLE SNIa): kernel-weighted, E w_j/Σw to neighbour j.
+            if e_det > 0.0 {
+                for (n, &(j, _)) in ngb.iter().enumerate() {
+                    du.push((j, e_det * w[n] / wsum / gas.mass[j]));
+                }
+            }
             let gas = &mut self.state.particles.gas;
             for &(j, d) in &du {
                 gas.u[j] += d;
                 gas.u_full[j] += d;
                 injected += gas.mass[j] * d;
-                events += 1;
                 heated.push(j);
             }
             // Mass and metals, conserving momentum.
@@ -425,7 +455,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 self.state.subgrid.mass_returned += dm;
             }
             self.state.subgrid.e_feedback += injected;
-            self.state.subgrid.heating_events += events;
+            self.state.subgrid.heating_events += n_events;
         }
         // Time-step synchronisation of the heated gas: end its step at the next boundary of the
         // shortest active bin, so its new signal speed gets a step soon (SWIFT timestep_sync).
