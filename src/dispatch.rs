@@ -35,7 +35,10 @@ pub fn select(cfg: &Config) -> Result<Selection, ConfigError> {
     let kernel = KernelChoice::from_name(&s.kernel).ok_or_else(|| ConfigError::Invalid { key: "Schemes:kernel".into(), reason: format!("`{}` has no kernel type", s.kernel) })?;
     lookup(Axis::Hydro, &s.hydro)?;
     lookup(Axis::MhdScheme, &s.mhd)?;
-    if s.mhd != "none" {
+    // The vector-potential scheme reads the same three names (reported ∇·B, gauge driving,
+    // resistivity on A) and checks them itself (`VectorPotential::new`), so that it does not
+    // depend on the direct-induction registrations.
+    if s.mhd != "none" && s.mhd != "vector-potential" {
         lookup(Axis::DivergenceOperator, &s.divergence_operator)?;
         lookup(Axis::CleaningScheme, &s.cleaning)?;
         lookup(Axis::Resistivity, &s.resistivity)?;
@@ -63,6 +66,8 @@ fn dispatch_mhd<K: Kernel, V: SchemeVisitor>(cfg: &Config, sel: &Selection, v: V
         "none" => Ok(v.visit::<K, NoMhd>(NoMhd)),
         #[cfg(feature = "mhd-direct-induction")]
         "direct-induction" => direct_induction::dispatch::<K, V>(cfg, sel, v),
+        #[cfg(feature = "mhd-vector-potential")]
+        "vector-potential" => vector_potential::dispatch::<K, V>(cfg, sel, v),
         other => Err(lookup(Axis::MhdScheme, other).err().unwrap_or(ConfigError::Invalid {
             key: "Schemes:mhd".into(),
             reason: format!("`{other}` is registered but this binary has no driver for it"),
@@ -103,5 +108,33 @@ mod direct_induction {
             "anti-symmetric" => clean!(AntiSymmetric),
             _ => clean!(Symmetric),
         }
+    }
+}
+
+/// One monomorphised vector-potential type per kernel: the operator, gauge and resistivity
+/// choices are run-time fields (`spmhd_physics::mhd::VectorPotential`).
+#[cfg(feature = "mhd-vector-potential")]
+mod vector_potential {
+    use super::*;
+    use spmhd_physics::mhd::VectorPotential;
+
+    pub fn dispatch<K: Kernel, V: SchemeVisitor>(cfg: &Config, sel: &Selection, v: V) -> Result<V::Out, ConfigError> {
+        let p = cfg.mhd.clone().ok_or_else(|| ConfigError::Missing { key: "MHD".into(), example: "MHD: { monopole_subtraction: 1.0, ... }".into() })?;
+        let mut s = VectorPotential::new::<K>(&p, &sel.divergence_operator, &sel.cleaning, &sel.resistivity).map_err(|reason| ConfigError::Invalid { key: "Schemes".into(), reason })?;
+        if let Some(k) = beltrami_wavenumber(cfg) {
+            s = s.with_beltrami_k(k);
+        }
+        Ok(v.visit::<K, VectorPotential>(s))
+    }
+
+    /// k of the built-in cosmological box's Beltrami field (thesis eq. 3.1, λ = L/10) in
+    /// internal units, so that the initial A = B/k (thesis §3: "the same initial field,
+    /// corrected by a prefactor"). Other scenes and IC files supply A themselves.
+    fn beltrami_wavenumber(cfg: &Config) -> Option<f64> {
+        if cfg.ics.file_name.is_some() || cfg.ics.problem.as_deref() != Some("cosmo-box") {
+            return None;
+        }
+        let cb = cfg.cosmo_box.clone().unwrap_or_default();
+        (cb.field == "beltrami").then(|| spmhd_physics::ics::cosmo::beltrami_wavenumber(cb.box_size * spmhd_core::units::cgs::MEGAPARSEC / cfg.units.length))
     }
 }

@@ -18,7 +18,7 @@ pub extern crate spmhd_io;
 pub extern crate spmhd_physics;
 pub extern crate spmhd_subgrid;
 
-#[cfg(any(feature = "hydro-sphenix", feature = "mhd-direct-induction", feature = "gravity-treepm"))]
+#[cfg(any(feature = "hydro-sphenix", feature = "mhd-direct-induction", feature = "mhd-vector-potential", feature = "gravity-treepm"))]
 #[allow(unused_imports)]
 use spmhd_physics as _;
 #[cfg(any(feature = "cooling-none", feature = "subgrid-none"))]
@@ -29,6 +29,7 @@ use spmhd_subgrid as _;
 pub const FEATURES: &[(&str, bool)] = &[
     ("hydro-sphenix", cfg!(feature = "hydro-sphenix")),
     ("mhd-direct-induction", cfg!(feature = "mhd-direct-induction")),
+    ("mhd-vector-potential", cfg!(feature = "mhd-vector-potential")),
     ("gravity-treepm", cfg!(feature = "gravity-treepm")),
     ("cooling-none", cfg!(feature = "cooling-none")),
     ("subgrid-none", cfg!(feature = "subgrid-none")),

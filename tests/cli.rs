@@ -252,7 +252,7 @@ fn features_lists_every_axis_and_model() {
         let hits: Vec<&String> = lines.iter().filter(|l| l.split_whitespace().next() == Some(name)).collect();
         assert_eq!(hits.len(), 1, "{} `{name}` should be listed once under its axis:\n{out}", axis.trait_name());
         let l = hits[0];
-        let default_on = *feature == "(always)" || ["hydro-sphenix", "mhd-direct-induction", "gravity-treepm", "cooling-none", "subgrid-none"].contains(feature);
+        let default_on = *feature == "(always)" || ["hydro-sphenix", "mhd-direct-induction", "mhd-vector-potential", "gravity-treepm", "cooling-none", "subgrid-none"].contains(feature);
         if default_on {
             assert!(l.contains(&format!("feature {feature}")) && !l.contains("NOT COMPILED IN"), "`{name}` is in the default build:\n{l}");
         } else {

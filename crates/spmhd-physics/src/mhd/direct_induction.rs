@@ -32,7 +32,7 @@ use super::tensile::{plasma_beta, taper_for, tensile_acceleration};
 use spmhd_core::config::{Mhd, TensileBeta};
 use spmhd_core::kernel::Kernel;
 use spmhd_core::particles::{Gas, Mat3, MhdFields, Vec3};
-use spmhd_core::traits::{CleaningScheme, DivergenceOperator, Resistivity};
+use spmhd_core::traits::{CleaningScheme, DivergenceOperator, PairTerms, Resistivity};
 use std::marker::PhantomData;
 
 /// A `Copy` mirror of [`spmhd_core::config::Mhd`] (the `MhdScheme: Copy` bound forbids holding
@@ -75,6 +75,84 @@ impl Default for MhdParams {
     /// SWIFT's documented values (`Mhd::default()`).
     fn default() -> Self {
         (&Mhd::default()).into()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pair and particle helpers shared with the vector-potential formulation
+// (`vector_potential/`), which uses the same Maxwell stress, tensile correction, signal speed
+// and neighbour statistics on its B = ∇×A.
+
+/// Difference-form SPH curl and gradient contributions of neighbour j to particle i for a
+/// vector field F (Price 2012 eqs. 78–79 in difference form): with w = m_j f_i W'_i/(ρ_i r)
+/// and ΔF = F_i − F_j, returns (ΔF × x_ij w, −ΔF x_ijᵀ w), summing to (∇×F)_i and
+/// (∇F)_i[k][l] = ∂_l F_k.
+#[inline(always)]
+pub fn curl_grad_pair(t: &PairTerms, df: &Vec3) -> (Vec3, Mat3) {
+    let w = t.m_j * t.fwi_r / t.rho_i;
+    (df.cross(&t.dx) * w, -(df * t.dx.transpose()) * w)
+}
+
+/// Maxwell-stress acceleration of i due to j (thesis eq. 2.24):
+/// −m_j (M_i g_i + M_j g_j)·x_ij with M = (B²/2 I − B⊗B)/μ0; exactly antisymmetric in (i, j).
+#[inline(always)]
+pub fn maxwell_stress_pair(t: &PairTerms, b_i: &Vec3, b_j: &Vec3, mu_0: f64) -> Vec3 {
+    let (gi, gj) = (t.g_i(), t.g_j());
+    let bdi = b_i.dot(&t.dx);
+    let bdj = b_j.dot(&t.dx);
+    let iso = 0.5 * (b_i.norm_squared() * gi + b_j.norm_squared() * gj);
+    -(t.dx * iso - b_i * (gi * bdi) - b_j * (gj * bdj)) * (t.m_j / mu_0)
+}
+
+/// Total magnetic acceleration of i: the Maxwell stress sum plus the Børve tensile correction
+/// with the taper of the chosen β (thesis eqs. 2.36–2.37, `tensile.rs`).
+#[inline(always)]
+pub fn magnetic_acceleration(prm: &MhdParams, beta_rms: f64, pressure: f64, b_i: &Vec3, a_maxwell: Vec3, div_b_sym_over_rho: f64, mu_0: f64) -> Vec3 {
+    let tau = taper_for(prm.tensile_beta, beta_rms, pressure, b_i.norm_squared(), mu_0);
+    a_maxwell + tensile_acceleration(prm.monopole_subtraction, tau, b_i, div_b_sym_over_rho, mu_0)
+}
+
+/// c_ms = sqrt(c_s² + v_A²), v_A² = B²/(μ0 ρ), comoving (notes §1.5), from the stored B/ρ.
+#[inline(always)]
+pub fn fast_magnetosonic_speed(gas: &Gas, m: &MhdFields, i: usize, ctx: &LoopCtx) -> f64 {
+    let rho = gas.rho[i];
+    let b2 = (m.b_over_rho[i] * rho).norm_squared();
+    let cs = gas.sound_speed[i];
+    (cs * cs + b2 / (ctx.mu_0 * rho)).sqrt()
+}
+
+/// Neighbour statistics of the gradient loop: Σ_j β_j² and the neighbour count (for β_rms),
+/// ⟨1⟩ = Σ_j (m_j/ρ_j) W_ij and ⟨∇1⟩ = Σ_j (m_j/ρ_j) f_i ∇_iW_ij (notes §1.4, gradient loop).
+#[derive(Copy, Clone, Debug, Default)]
+pub struct NgbStats {
+    pub beta2: f64,
+    pub n_ngb: f64,
+    pub one: f64,
+    pub grad_one: Vec3,
+}
+
+impl NgbStats {
+    /// Adds neighbour j of the pair (B_j its field).
+    #[inline(always)]
+    pub fn add(&mut self, gas: &Gas, p: &MhdPair, b_j: &Vec3, ctx: &LoopCtx) {
+        let t = &p.terms;
+        let beta_j = plasma_beta(gas.pressure[p.j], b_j.norm_squared(), ctx.mu_0);
+        self.beta2 += beta_j * beta_j;
+        self.n_ngb += 1.0;
+        let v_j = t.m_j / t.rho_j;
+        self.one += v_j * p.w_i;
+        self.grad_one += t.dx * (v_j * t.fwi_r);
+    }
+
+    /// Stores β_rms (with the self term), ⟨1⟩ (with the self term m_i W(0)/ρ_i) and ⟨∇1⟩ of i.
+    #[inline]
+    pub fn finish(&self, gas: &Gas, m: &mut MhdFields, i: usize, b_i: &Vec3, kernel_w0: f64, ctx: &LoopCtx) {
+        let rho = gas.rho[i];
+        let h = gas.h[i];
+        let beta_i = plasma_beta(gas.pressure[i], b_i.norm_squared(), ctx.mu_0);
+        m.beta_rms[i] = ((self.beta2 + beta_i * beta_i) / (self.n_ngb + 1.0)).sqrt();
+        m.sph_err[i] = self.one + gas.mass[i] / rho * kernel_w0 / (h * h * h);
+        m.sph_grad_err[i] = self.grad_one;
     }
 }
 
@@ -122,12 +200,8 @@ impl<D: DivergenceOperator, C: CleaningScheme, R: Resistivity> DirectInduction<D
 pub struct DiGrad {
     pub curl_b: Vec3,
     pub grad_b: Mat3,
-    /// Σ_j β_j² and the neighbour count (for β_rms).
-    pub beta2: f64,
-    pub n_ngb: f64,
-    /// Σ_j (m_j/ρ_j) W_ij and Σ_j (m_j/ρ_j) f_i ∇_iW_ij.
-    pub one: f64,
-    pub grad_one: Vec3,
+    /// β², neighbour count, ⟨1⟩ and ⟨∇1⟩ sums.
+    pub stats: NgbStats,
 }
 
 /// Force-loop accumulator of one particle.
@@ -177,10 +251,7 @@ where
     /// c_ms = sqrt(c_s² + v_A²), v_A² = B²/(μ0 ρ), comoving (notes §1.5).
     #[inline(always)]
     fn fast_speed(&self, gas: &Gas, m: &MhdFields, i: usize, ctx: &LoopCtx) -> f64 {
-        let rho = gas.rho[i];
-        let b2 = (m.b_over_rho[i] * rho).norm_squared();
-        let cs = gas.sound_speed[i];
-        (cs * cs + b2 / (ctx.mu_0 * rho)).sqrt()
+        fast_magnetosonic_speed(gas, m, i, ctx)
     }
 
     #[inline(always)]
@@ -188,29 +259,18 @@ where
         let t = &p.terms;
         let b_i = m.b_over_rho[p.i] * t.rho_i;
         let b_j = m.b_over_rho[p.j] * t.rho_j;
-        let db = b_i - b_j;
-        let w = t.m_j * t.fwi_r / t.rho_i;
-        acc.curl_b += db.cross(&t.dx) * w;
-        acc.grad_b -= (db * t.dx.transpose()) * w;
-        let beta_j = plasma_beta(gas.pressure[p.j], b_j.norm_squared(), ctx.mu_0);
-        acc.beta2 += beta_j * beta_j;
-        acc.n_ngb += 1.0;
-        let v_j = t.m_j / t.rho_j;
-        acc.one += v_j * p.w_i;
-        acc.grad_one += t.dx * (v_j * t.fwi_r);
+        let (curl, grad) = curl_grad_pair(t, &(b_i - b_j));
+        acc.curl_b += curl;
+        acc.grad_b += grad;
+        acc.stats.add(gas, p, &b_j, ctx);
     }
 
     fn end_gradient(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: DiGrad, ctx: &LoopCtx) {
-        let rho = gas.rho[i];
-        let h = gas.h[i];
-        let b_i = m.b_over_rho[i] * rho;
+        let b_i = m.b_over_rho[i] * gas.rho[i];
         m.curl_b[i] = acc.curl_b;
         m.grad_b[i] = acc.grad_b;
-        let beta_i = plasma_beta(gas.pressure[i], b_i.norm_squared(), ctx.mu_0);
-        m.beta_rms[i] = ((acc.beta2 + beta_i * beta_i) / (acc.n_ngb + 1.0)).sqrt();
-        m.sph_err[i] = acc.one + gas.mass[i] / rho * self.kernel_w0 / (h * h * h);
-        m.sph_grad_err[i] = acc.grad_one;
-        m.alpha_ar[i] = R::switch(&self.params, h, &acc.grad_b, b_i.norm());
+        acc.stats.finish(gas, m, i, &b_i, self.kernel_w0, ctx);
+        m.alpha_ar[i] = R::switch(&self.params, gas.h[i], &acc.grad_b, b_i.norm());
     }
 
     #[inline(always)]
@@ -220,17 +280,15 @@ where
         let mu0 = ctx.mu_0;
         let b_i = m.b_over_rho[i] * t.rho_i;
         let b_j = m.b_over_rho[j] * t.rho_j;
-        let (gi, gj) = (t.g_i(), t.g_j());
+        let gi = t.g_i();
         let bdi = b_i.dot(&t.dx);
-        let bdj = b_j.dot(&t.dx);
 
         // ∇·B with the run's operator, and the symmetric one for the tensile correction.
         acc.div_b += D::div_b(t, &b_i, &b_j);
         acc.div_b_sym_over_rho += div_b_symmetric_over_rho(t, &b_i, &b_j);
 
         // Maxwell stress, thesis eq. 2.24: −m_j (M_i g_i + M_j g_j)·x_ij.
-        let iso = 0.5 * (b_i.norm_squared() * gi + b_j.norm_squared() * gj);
-        acc.a_maxwell -= (t.dx * iso - b_i * (gi * bdi) - b_j * (gj * bdj)) * (t.m_j / mu0);
+        acc.a_maxwell += maxwell_stress_pair(t, &b_i, &b_j, mu0);
 
         // Induction, thesis eq. 2.25: −m_j g_i (B_i·x_ij) v_ij.
         acc.db_induction -= p.dv * (t.m_j * gi * bdi);
@@ -266,8 +324,7 @@ where
         let b_i = m.b_over_rho[i] * rho;
         m.div_b[i] = acc.div_b;
 
-        let tau = taper_for(prm.tensile_beta, m.beta_rms[i], gas.pressure[i], b_i.norm_squared(), ctx.mu_0);
-        let a_mag = acc.a_maxwell + tensile_acceleration(prm.monopole_subtraction, tau, &b_i, acc.div_b_sym_over_rho, ctx.mu_0);
+        let a_mag = magnetic_acceleration(prm, m.beta_rms[i], gas.pressure[i], &b_i, acc.a_maxwell, acc.div_b_sym_over_rho, ctx.mu_0);
         m.f_mag[i] = a_mag;
 
         let hubble = m.b_over_rho[i] * (ctx.a * ctx.a * ctx.hubble * (1.5 * ctx.gamma - 2.0));

@@ -1,4 +1,4 @@
-//! SPMHD: the hook interface and the direct-induction formulation.
+//! SPMHD: the hook interface, the direct-induction and the vector-potential formulations.
 
 pub mod scheme;
 pub use scheme::{LoopCtx, MhdPair, MhdScheme, NoMhd};
@@ -9,11 +9,13 @@ pub mod direct_induction;
 pub mod operators;
 pub mod resistivity;
 pub mod tensile;
+pub mod vector_potential;
 
 pub use dedner::{CleaningEvolution, Dedner, NoCleaning};
 pub use direct_induction::{DiForce, DiGrad, DirectInduction, MhdParams};
 pub use operators::{AntiSymmetric, Symmetric};
 pub use resistivity::{Hopkins2016, NoResistivity, Price2018, ResistivityForm};
+pub use vector_potential::{VectorPotential, VpDivergence, VpResistivity};
 
 #[cfg(test)]
 mod testkit;

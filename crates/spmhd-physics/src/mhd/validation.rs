@@ -36,9 +36,9 @@ use spmhd_core::kernel::{CubicSpline, Kernel, QuinticSpline};
 use spmhd_core::particles::Vec3;
 use std::f64::consts::PI;
 
-const TWO_PI: f64 = 2.0 * PI;
+pub(crate) const TWO_PI: f64 = 2.0 * PI;
 
-fn params() -> MhdParams {
+pub(crate) fn params() -> MhdParams {
     MhdParams {
         monopole_subtraction: 0.0,
         artificial_diffusion: 0.0,
@@ -53,18 +53,18 @@ fn params() -> MhdParams {
     }
 }
 
-fn ex() -> Vec3 {
+pub(crate) fn ex() -> Vec3 {
     Vec3::new(TWO_PI, 0.0, 0.0)
 }
-fn ey() -> Vec3 {
+pub(crate) fn ey() -> Vec3 {
     Vec3::new(0.0, TWO_PI, 0.0)
 }
-fn ez() -> Vec3 {
+pub(crate) fn ez() -> Vec3 {
     Vec3::new(0.0, 0.0, TWO_PI)
 }
 
 /// Phantom derivsmhd velocity (L = 1, x_min = 0).
-fn phantom_v() -> TrigV {
+pub(crate) fn phantom_v() -> TrigV {
     TrigV([
         Trig::sin(0.5 / PI, ex()),
         Trig::sin(0.5 / PI, ex()).add(&Trig::sin(-0.5 / PI, ez())),
@@ -85,7 +85,7 @@ fn psi_field() -> Trig {
 }
 
 /// Maxwell stress divergence (∇·M)_j = ∂_j(B²/2) − Σ_i ∂_i(B_i B_j) (μ0 = 1).
-fn div_maxwell(b: &TrigV) -> TrigV {
+pub(crate) fn div_maxwell(b: &TrigV) -> TrigV {
     let half_b2 = b.dot(b).scale(0.5);
     let comp = |j: usize| {
         let mut t = half_b2.d(j);
@@ -102,13 +102,13 @@ fn div_maxwell(b: &TrigV) -> TrigV {
 /// |exact| per component), and the deviation from the lattice-symbol prediction normalised by
 /// its amplitude.
 #[derive(Default, Debug)]
-struct Score {
+pub(crate) struct Score {
     phantom: [f64; 3],
     amp: [f64; 3],
     lattice: f64,
 }
 
-fn score(num: &[Vec3], exact: &[Vec3], pred: &[Vec3]) -> Score {
+pub(crate) fn score(num: &[Vec3], exact: &[Vec3], pred: &[Vec3]) -> Score {
     let mut s = Score::default();
     let (mut dev, mut pamp): (f64, f64) = (0.0, 0.0);
     let mut eamp = [0.0f64; 3];
@@ -128,7 +128,7 @@ fn score(num: &[Vec3], exact: &[Vec3], pred: &[Vec3]) -> Score {
     s.lattice = dev / pamp;
     s
 }
-fn score_s(num: &[f64], exact: &[f64], pred: &[f64]) -> Score {
+pub(crate) fn score_s(num: &[f64], exact: &[f64], pred: &[f64]) -> Score {
     let v = |a: &[f64]| a.iter().map(|&x| Vec3::new(x, 0.0, 0.0)).collect::<Vec<_>>();
     score(&v(num), &v(exact), &v(pred))
 }
@@ -136,9 +136,9 @@ fn score_s(num: &[f64], exact: &[f64], pred: &[f64]) -> Score {
 /// Round-off gate for the lattice-symbol comparison: sums of ~10² terms whose individual size
 /// exceeds the result by up to ~10² (Maxwell stress: B² ≫ the net force) → ≲ 1e-12; 1e-10
 /// leaves a margin while any wrong factor, sign or index gives O(1e-2…1).
-const LATTICE_TOL: f64 = 1e-10;
+pub(crate) const LATTICE_TOL: f64 = 1e-10;
 
-fn check(name: &str, s: &Score, tol_ph: [f64; 3], scale: f64, dims: usize) {
+pub(crate) fn check(name: &str, s: &Score, tol_ph: [f64; 3], scale: f64, dims: usize) {
     let f = |a: &[f64; 3]| a[..dims].iter().map(|x| format!("{x:.2e}")).collect::<Vec<_>>().join(" ");
     let g = tol_ph.map(|t| t * scale);
     println!(
@@ -157,7 +157,7 @@ fn check(name: &str, s: &Score, tol_ph: [f64; 3], scale: f64, dims: usize) {
 type Anti = DirectInduction<AntiSymmetric, NoCleaning, NoResistivity>;
 type Sym = DirectInduction<Symmetric, NoCleaning, NoResistivity>;
 
-fn mat_at(g: &[[Trig; 3]; 3], x: &Vec3) -> spmhd_core::particles::Mat3 {
+pub(crate) fn mat_at(g: &[[Trig; 3]; 3], x: &Vec3) -> spmhd_core::particles::Mat3 {
     spmhd_core::particles::Mat3::from_fn(|a, l| g[a][l].eval(x))
 }
 
@@ -360,7 +360,7 @@ fn derivs_suite<K: Kernel>(n: usize, eta: f64) {
 }
 
 /// ∇·M with lattice-symbol derivatives (the discrete Maxwell stress on a lattice).
-fn div_maxwell_sym(b: &TrigV, kp: &impl Fn(&Vec3) -> Vec3) -> TrigV {
+pub(crate) fn div_maxwell_sym(b: &TrigV, kp: &impl Fn(&Vec3) -> Vec3) -> TrigV {
     let half_b2 = b.dot(b).scale(0.5);
     let comp = |j: usize| {
         let mut t = half_b2.d_sym(j, kp);
