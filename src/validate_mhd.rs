@@ -15,6 +15,13 @@
 //! | `thesis-monopole` | ∇·B vs −2B_m/r, wrong-sign core vs r < H | symmetric / anti-symmetric operator, initial state only |
 //! | `density-contrast(-spacing)` | mean h\|∇·B\|/\|B\| at the jump vs ρ_L/ρ_R, thesis eq. 4.4/4.5 prediction | ratio sweep × both operators, initial state only |
 //! | `static-low-beta` | particle order (nearest-neighbour separations, density scatter), v_rms | tensile correction on / `MHD:monopole_subtraction=0` |
+//! | `alfven-vp` | as `alfven`, per formulation; convergence orders | direct induction / `Schemes:mhd=vector-potential`, each with AR on / off |
+//! | `orszag-tang-vp` | as `orszag-tang` at t = 0.5 (cuts vs GIZMO-MFM), ΔE/E and R0 to t = 1 | direct induction / vector potential |
+//! | `current-loop` | E_mag(t)/E_mag(0), relative L1(B) vs the advected loop at t = 2 | direct induction / vector potential |
+//!
+//! The `-vp` problems and `current-loop` also write `variants.csv` (every variant's N, steps,
+//! wall time and errors, accumulated over the ladder) and `error_vs_wall_variants.png` (each
+//! formulation's error against its own wall time).
 //!
 //! Internal variant overrides are appended after the user's `-P` overrides, so they win on
 //! the axis being compared and the user's settings apply to everything else.
@@ -37,7 +44,7 @@ use spmhd_physics::problems;
 use std::path::Path;
 
 /// The MHD problems with a validator here.
-pub const MHD_PROBLEMS: [&str; 10] = [
+pub const MHD_PROBLEMS: [&str; 13] = [
     "brio-wu",
     "alfven",
     "orszag-tang",
@@ -48,6 +55,9 @@ pub const MHD_PROBLEMS: [&str; 10] = [
     "density-contrast",
     "density-contrast-spacing",
     "static-low-beta",
+    "alfven-vp",
+    "orszag-tang-vp",
+    "current-loop",
 ];
 
 pub fn has_validator(name: &str) -> bool {
@@ -69,6 +79,9 @@ pub fn ladder(name: &str, quick: bool) -> Vec<usize> {
         // n_side; the thesis uses 128 (2.1 M particles, 14 initialising steps: not affordable here).
         "density-contrast" | "density-contrast-spacing" => (24, &[32, 64]),
         "static-low-beta" => (16, &[16, 24]),
+        "alfven-vp" => (8, &[8, 12, 16]),
+        "orszag-tang-vp" => (24, &[24, 32, 40]),
+        "current-loop" => (16, &[16, 24, 32]),
         _ => (16, &[16]),
     };
     if quick {
@@ -82,8 +95,10 @@ pub fn ladder(name: &str, quick: bool) -> Vec<usize> {
 pub fn plot_vs_time(name: &str, norm: &str) -> bool {
     match name {
         "brio-wu" => norm.starts_with("L1_"),
-        "alfven" => norm.starts_with("L1_Bperp"),
+        "alfven" | "alfven-vp" => norm.starts_with("L1_Bperp"),
         "orszag-tang" => norm.starts_with("cut_L1rel_"),
+        "orszag-tang-vp" => norm.starts_with("cut_L1rel_"),
+        "current-loop" => norm.starts_with("L1rel_B") || norm.starts_with("emag_loss"),
         "thesis-monopole" => norm.ends_with("clean_rel_err_mean"),
         "monopole" => norm.starts_with("mean_R0_end"),
         "density-contrast" | "density-contrast-spacing" => norm.starts_with("symmetric:R_mean_ratio10"),
@@ -95,8 +110,9 @@ pub fn plot_vs_time(name: &str, norm: &str) -> bool {
 pub fn report_order(name: &str, norm: &str) -> bool {
     match name {
         "brio-wu" => norm.starts_with("L1_"),
-        "alfven" => norm.starts_with("L1_"),
-        "orszag-tang" => norm.starts_with("cut_L1rel_"),
+        "alfven" | "alfven-vp" => norm.starts_with("L1_"),
+        "orszag-tang" | "orszag-tang-vp" => norm.starts_with("cut_L1rel_"),
+        "current-loop" => norm.starts_with("L1rel_B"),
         "thesis-monopole" => norm.ends_with("clean_rel_err_mean"),
         _ => false,
     }
@@ -122,7 +138,88 @@ pub fn ladder_checks(name: &str, by_norm: &std::collections::BTreeMap<String, Ve
             }
         }
     }
+    if name == "alfven-vp" {
+        // Direct induction with AR: the `alfven` gate (≥ 1.5, Phantom 1.90). The other three
+        // orders are reported; the vector potential has no published SPH convergence figure
+        // for this wave, so its order is information only.
+        for (norm, label, gate) in [("L1_Bperp_DI", "direct induction, AR", Some(1.5)), ("L1_Bperp_DI_noAR", "direct induction, no AR", None), ("L1_Bperp_VP", "vector potential, AR", None), ("L1_Bperp_VP_noAR", "vector potential, no AR", None)] {
+            if let Some(order) = by_norm.get(norm).and_then(|pts| crate::validate::convergence_order(pts)) {
+                match gate {
+                    Some(g) => {
+                        let good = order >= g;
+                        lines.push(format!("alfven-vp: convergence order of L1(B_perp), {label} = {order:.2} (need >= {g}): {}", if good { "ok" } else { "FAIL" }));
+                        ok &= good;
+                    }
+                    None => lines.push(format!("alfven-vp: convergence order of L1(B_perp), {label} = {order:.2} (information)")),
+                }
+            }
+        }
+    }
     (lines, ok)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Side-by-side variants (direct induction vs vector potential): per-variant cost and errors,
+// accumulated over the ladder in variants.csv and drawn against each variant's own wall time.
+
+/// One variant's cost (from its own simulations) and its error norms at one rung.
+struct VariantCost {
+    variant: String,
+    n_gas: usize,
+    steps: u64,
+    wall: f64,
+    norms: Vec<(String, f64)>,
+}
+
+/// Appends the rung's variants to `variants.csv` (restarted at the ladder's first rung) and
+/// redraws `error_vs_wall_variants.png` with the norms selected by `plotted` for every variant.
+fn record_variants(name: &str, dir: &Path, req: &Request, res: usize, rows: &[VariantCost], plotted: &dyn Fn(&str) -> bool, warn: &mut Vec<String>) -> Result<(), RunError> {
+    let path = dir.join("variants.csv");
+    let first = if req.resolutions.is_empty() { ladder(name, req.quick).first().copied() } else { req.resolutions.first().copied() };
+    let mut text = if first == Some(res) { String::new() } else { std::fs::read_to_string(&path).unwrap_or_default() };
+    if text.is_empty() {
+        text.push_str("problem,resolution,variant,n_gas,threads,steps,wall_s,norm,value\n");
+    }
+    let threads = rayon::current_num_threads();
+    for r in rows {
+        for (k, v) in &r.norms {
+            text.push_str(&format!("{name},{res},{},{},{threads},{},{:.6},{k},{v:.8e}\n", r.variant, r.n_gas, r.steps, r.wall));
+        }
+    }
+    std::fs::write(&path, &text).map_err(|e| RunError::Other(format!("{}: {e}", path.display())))?;
+    let mut series: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 9 || !plotted(f[7]) {
+            continue;
+        }
+        if let (Ok(w), Ok(v)) = (f[6].parse::<f64>(), f[8].parse::<f64>()) {
+            if w > 0.0 && v > 0.0 && v.is_finite() {
+                series.entry(format!("{} ({})", f[7], f[2])).or_default().push((w, v));
+            }
+        }
+    }
+    let s: Vec<Series> = series.into_iter().map(|(k, v)| Series::new(k, v)).collect();
+    if !s.is_empty() {
+        let p = dir.join("error_vs_wall_variants.png");
+        if let Err(e) = plot_error_vs_own_wall(&p, &format!("{name}: error vs each variant's wall time ({threads} threads)"), &s) {
+            warn.push(format!("plot {} not written: {e}", p.display()));
+        }
+    }
+    Ok(())
+}
+
+fn plot_error_vs_own_wall(path: &Path, title: &str, s: &[Series]) -> Result<(), String> {
+    let opts = PlotOptions { log_y: true, log_x: true, ..PlotOptions::default() };
+    plot_lines(path, title, "wall time of the variant [s]", "error", s, &opts).map_err(|e| e.to_string())
+}
+
+/// Config overrides of the vector-potential variant (everything else as the problem's
+/// direct-induction defaults: same ICs, kernel, MHD constants, resistivity).
+fn vp_overrides(extra: &[&str]) -> Vec<String> {
+    let mut v = ov(&["Schemes:mhd=vector-potential"]);
+    v.extend(ov(extra));
+    v
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -319,7 +416,9 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
                 note: String::new(),
             }
         }
-        "orszag-tang" => orszag_tang(o).ev,
+        "orszag-tang" | "orszag-tang-vp" => orszag_tang(o).ev,
+        "current-loop" => current_loop_eval(o, "").ev,
+        "alfven-vp" => evaluate("alfven", o, gamma),
         "mhd-blast" | "rotor" => stability(problem, o).ev,
         "monopole" => {
             let s = divb_decay(o);
@@ -373,6 +472,9 @@ pub(crate) fn rung(name: &str, res: usize, req: &Request, dir: &Path) -> Result<
         "density-contrast" => contrast_rung(name, true, res, req, dir),
         "density-contrast-spacing" => contrast_rung(name, false, res, req, dir),
         "static-low-beta" => low_beta_rung(res, req, dir),
+        "alfven-vp" => alfven_vp_rung(res, req, dir),
+        "orszag-tang-vp" => orszag_tang_vp_rung(res, req, dir),
+        "current-loop" => current_loop_rung(res, req, dir),
         _ => Err(RunError::Other(format!("no MHD validator for `{name}`"))),
     }
 }
@@ -651,6 +753,244 @@ fn alfven_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunError> 
     let refs_: Vec<(&str, &Outcome)> = runs.iter().map(|(l, o)| (*l, o)).collect();
     write_histories("alfven", dir, res, &refs_, &mut lines)?;
     Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: profiles, pass, note: "L1 vs exact state after one period".into() }, lines))
+}
+
+/// Alfvén wave side by side: direct induction and vector potential on the same ICs, each with
+/// the default artificial resistivity (Hopkins 2016 switch) and without.
+fn alfven_vp_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunError> {
+    let mut cost = Cost::default();
+    let mut norms = Vec::new();
+    let mut lines = Vec::new();
+    let mut pass = true;
+    let mut runs: Vec<(&str, Outcome)> = Vec::new();
+    let mut rows = Vec::new();
+    let variants: [(&str, Vec<String>, &str); 4] = [
+        ("DI", vec![], "_DI"),
+        ("DI_noAR", ov(&["Schemes:resistivity=none"]), "_DI_noAR"),
+        ("VP", vp_overrides(&[]), "_VP"),
+        ("VP_noAR", vp_overrides(&["Schemes:resistivity=none"]), "_VP_noAR"),
+    ];
+    for (label, extra, sfx) in variants {
+        let cfg = config("alfven-vp", res, &req.params, &extra)?;
+        let o = match attempt(simulate(&cfg, true))? {
+            Ok(o) => o,
+            Err(e) => {
+                lines.push(format!("{label}: simulation failed: {e}"));
+                pass = false;
+                continue;
+            }
+        };
+        cost.add(&o);
+        let a = alfven_errors(&o);
+        let base = phantom_alfven_l1(o.particles.gas.len());
+        let vn = vec![(format!("L1_Bperp{sfx}"), a.l1_b), (format!("L1_vperp{sfx}"), a.l1_v), (format!("amplitude_ratio{sfx}"), a.amp)];
+        lines.push(format!(
+            "{label:<8}: L1(B_perp) {:.4e}, L1(v_perp) {:.4e}, amplitude {:.4}, t = {:.4}, {} steps, wall {:.2} s (Phantom L1(B_perp) at this N: {base:.3e})",
+            a.l1_b, a.l1_v, a.amp, o.time, o.steps, o.wall
+        ));
+        pass &= all_finite(&o);
+        if label == "DI" {
+            // The `alfven` gate (within 2× Phantom's error at the same N) for direct induction.
+            pass &= a.l1_b <= 2.0 * base;
+            norms.push(("phantom_L1_Bperp_same_N".into(), base));
+        }
+        if label == "VP" {
+            // The vector potential must stay within the same 2× Phantom band: its B is a
+            // curl of the same smooth A, and the wave has no discontinuities.
+            pass &= a.l1_b <= 2.0 * base;
+        }
+        norms.extend(vn.iter().cloned());
+        norms.push((format!("wall_s{sfx}"), o.wall));
+        rows.push(VariantCost { variant: label.into(), n_gas: o.particles.gas.len(), steps: o.steps, wall: o.wall, norms: vn });
+        runs.push((label, o));
+    }
+    let refs_: Vec<(&str, &Outcome)> = runs.iter().map(|(l, o)| (*l, o)).collect();
+    write_histories("alfven-vp", dir, res, &refs_, &mut lines)?;
+    record_variants("alfven-vp", dir, req, res, &rows, &|k| k.starts_with("L1_Bperp"), &mut lines)?;
+    Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: vec![], pass, note: "L1 vs exact state after one period, both formulations".into() }, lines))
+}
+
+/// Orszag–Tang side by side: both formulations to t = 0.5 (cuts vs GIZMO-MFM, energy, R0) and,
+/// outside `--quick`, to t = 1 (total-energy conservation and R0 over the whole run).
+fn orszag_tang_vp_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunError> {
+    let mut cost = Cost::default();
+    let mut norms = Vec::new();
+    let mut lines = Vec::new();
+    let mut pass = true;
+    let mut rows = Vec::new();
+    let mut profiles = Vec::new();
+    let mut hist: Vec<(String, Outcome)> = Vec::new();
+    for (label, base) in [("DI", Vec::<String>::new()), ("VP", vp_overrides(&[]))] {
+        let mut extra = base.clone();
+        extra.push(format!("TimeIntegration:time_end={}", refs::ORSZAG_TANG_TIME));
+        let cfg = config("orszag-tang-vp", res, &req.params, &extra)?;
+        let o = match attempt(simulate(&cfg, true))? {
+            Ok(o) => o,
+            Err(e) => {
+                lines.push(format!("{label}: simulation failed: {e}"));
+                pass = false;
+                continue;
+            }
+        };
+        cost.add(&o);
+        let e = orszag_tang(&o);
+        pass &= e.ev.pass;
+        for l in e.lines {
+            lines.push(format!("{label}: {l}"));
+        }
+        let vn: Vec<(String, f64)> = e.ev.norms.iter().map(|(k, v)| (format!("{k}_{label}"), *v)).collect();
+        let (mut wall, mut steps) = (o.wall, o.steps);
+        norms.extend(vn.iter().cloned());
+        for mut p in e.ev.extra_profiles {
+            p.stem = format!("{}_{label}", p.stem);
+            profiles.push(p);
+        }
+        if let Some((xl, yl, px, pq, ex, eq)) = e.ev.profile {
+            profiles.push(ProfilePlot { stem: format!("profile_rho_{label}"), title: format!("orszag-tang, {label}, t = 0.5: density at y = 0.3125 (GIZMO-MFM line)"), x_label: xl, y_label: yl, px, pq, exact: Some((ex, eq)) });
+        }
+        let mut vn = vn;
+        hist.push((format!("{label} t<=0.5"), o));
+        if !req.quick {
+            let mut extra = base.clone();
+            extra.push("TimeIntegration:time_end=1".into());
+            let cfg = config("orszag-tang-vp", res, &req.params, &extra)?;
+            match attempt(simulate(&cfg, true))? {
+                Ok(o1) => {
+                    cost.add(&o1);
+                    let (de, max_mean, max_max, tmean) = history_summary(&o1);
+                    let t1 = vec![
+                        (format!("energy_rel_change_t1_{label}"), de),
+                        (format!("Emag_over_Emag0_t1_{label}"), o1.last.e_mag / o1.first.e_mag),
+                        (format!("mean_R0_time_average_t1_{label}"), tmean),
+                        (format!("mean_R0_max_over_time_t1_{label}"), max_mean),
+                        (format!("max_R0_max_over_time_t1_{label}"), max_max),
+                        (format!("mean_R0_end_t1_{label}"), o1.last.mean_r0),
+                    ];
+                    lines.push(format!(
+                        "{label}: t = {:.3}: dE_tot/E_tot = {de:+.3e}, E_mag/E_mag0 = {:.4}, mean R0 time-average {tmean:.3e} (max over time {max_mean:.3e}), max R0 max over time {max_max:.3e}, {} steps, wall {:.1} s",
+                        o1.time, o1.last.e_mag / o1.first.e_mag, o1.steps, o1.wall
+                    ));
+                    // Same gates as up to t = 0.5 (Phantom drift and abort limits, `orszag_tang`).
+                    pass &= all_finite(&o1) && de.abs() < 1e-2 && max_mean < 0.1 && max_max < 100.0;
+                    wall = o1.wall;
+                    steps = o1.steps;
+                    norms.extend(t1.iter().cloned());
+                    vn.extend(t1);
+                    hist.push((format!("{label} t<=1"), o1));
+                }
+                Err(e) => {
+                    lines.push(format!("{label}: t = 1 run failed: {e}"));
+                    pass = false;
+                }
+            }
+        }
+        norms.push((format!("wall_s_{label}"), wall));
+        let n_gas = hist.last().map(|(_, o)| o.particles.gas.len()).unwrap_or(0);
+        rows.push(VariantCost { variant: label.into(), n_gas, steps, wall, norms: vn });
+    }
+    let refs_: Vec<(&str, &Outcome)> = hist.iter().map(|(l, o)| (l.as_str(), o)).collect();
+    write_histories("orszag-tang-vp", dir, res, &refs_, &mut lines)?;
+    record_variants("orszag-tang-vp", dir, req, res, &rows, &|k| k.starts_with("cut_L1rel_"), &mut lines)?;
+    Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: profiles, pass, note: "both formulations, same ICs".into() }, lines))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Current-loop advection (Gardiner & Stone 2005).
+
+/// Errors of one current-loop run; `sfx` is appended to the norm names.
+fn current_loop_eval(o: &Outcome, sfx: &str) -> Eval {
+    use problems::mhd::{current_loop_field, CURRENT_LOOP_A0, CURRENT_LOOP_RADIUS};
+    let g = &o.particles.gas;
+    let Some(m) = mhd(o) else { return failed("no MHD fields").into() };
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..g.len() {
+        let ex = current_loop_field(&o.domain, &g.x[i], o.time);
+        num += (b_of(g, m, i) - ex).norm();
+        den += ex.norm();
+    }
+    let l1 = num / den.max(f64::MIN_POSITIVE);
+    let ratio = o.last.e_mag / o.first.e_mag;
+    let h = if o.history.is_empty() { vec![o.first.clone(), o.last.clone()] } else { o.history.clone() };
+    // E_mag(t)/E_mag(0) at t = 1 (first crossing complete) from the history.
+    let at1 = h.iter().min_by(|a, b| (a.time - 1.0).abs().total_cmp(&(b.time - 1.0).abs())).map(|t| t.e_mag / o.first.e_mag).unwrap_or(f64::NAN);
+    // Initial energy vs the exact loop energy ½ A0² π R² L_z (μ0 = 1).
+    let exact0 = 0.5 * CURRENT_LOOP_A0 * CURRENT_LOOP_A0 * std::f64::consts::PI * CURRENT_LOOP_RADIUS * CURRENT_LOOP_RADIUS * o.domain.size.z;
+    let (_, max_mean, _, _) = history_summary(o);
+    let finite = all_finite(o);
+    let norms = vec![
+        (format!("L1rel_B{sfx}"), l1),
+        (format!("emag_loss{sfx}"), 1.0 - ratio),
+        (format!("Emag_over_Emag0{sfx}"), ratio),
+        (format!("Emag_over_Emag0_t1{sfx}"), at1),
+        (format!("Emag0_over_exact{sfx}"), o.first.e_mag / exact0),
+        (format!("mean_R0_max_over_time{sfx}"), max_mean),
+    ];
+    let lines = vec![format!(
+        "t = {:.3}: E_mag/E_mag0 = {ratio:.4} (t = 1: {at1:.4}; Phantom nx=64: 0.9961 at t = 1, 0.8565 at t = 2), L1(B)/L1(|B_exact|) = {l1:.4e}, E_mag(0)/exact = {:.4}, max mean R0 {max_mean:.3e}, {} steps, wall {:.2} s",
+        o.time,
+        o.first.e_mag / exact0,
+        o.steps,
+        o.wall
+    )];
+    // Gates (SV §4.7): no NaN, and at most 30 % magnetic-energy loss by t = 2 — about twice
+    // Phantom's 14 % at nx = 64 (our ladder is at or below that resolution; the loss is from
+    // the particle-noise growth in the second crossing and falls with resolution).
+    let pass = finite && ratio > 0.7 && ratio < 1.05;
+    Eval { ev: Evaluation { norms, profile: None, extra_profiles: vec![], pass, note: format!("t = {:.3}", o.time) }, lines, tables: vec![] }
+}
+
+fn current_loop_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunError> {
+    let mut cost = Cost::default();
+    let mut norms = Vec::new();
+    let mut lines = Vec::new();
+    let mut pass = true;
+    let mut rows = Vec::new();
+    let mut runs: Vec<(&str, Outcome)> = Vec::new();
+    let mut profiles = Vec::new();
+    for (label, extra) in [("DI", Vec::<String>::new()), ("VP", vp_overrides(&[]))] {
+        let cfg = config("current-loop", res, &req.params, &extra)?;
+        let o = match attempt(simulate(&cfg, true))? {
+            Ok(o) => o,
+            Err(e) => {
+                lines.push(format!("{label}: simulation failed: {e}"));
+                pass = false;
+                continue;
+            }
+        };
+        cost.add(&o);
+        let sfx = format!("_{label}");
+        let e = current_loop_eval(&o, &sfx);
+        pass &= e.ev.pass;
+        for l in e.lines {
+            lines.push(format!("{label}: {l}"));
+        }
+        norms.extend(e.ev.norms.iter().cloned());
+        norms.push((format!("wall_s{sfx}"), o.wall));
+        // |B| along y = 0.5 through the loop's (returned) centre.
+        let g = &o.particles.gas;
+        if let Some(m) = mhd(&o) {
+            let sel = cut_y(g, 0.5);
+            let px: Vec<f64> = sel.iter().map(|&i| g.x[i].x).collect();
+            let pq: Vec<f64> = sel.iter().map(|&i| b_of(g, m, i).norm()).collect();
+            let xs: Vec<f64> = (0..400).map(|k| 2.0 * k as f64 / 399.0).collect();
+            let exq: Vec<f64> = xs.iter().map(|&x| problems::mhd::current_loop_field(&o.domain, &Vec3::new(x, 0.5, 0.0), o.time).norm()).collect();
+            profiles.push(ProfilePlot {
+                stem: format!("profile_absB_{label}"),
+                title: format!("current-loop, {label}, N = {}, t = {:.2}: |B| along y = 0.5", g.len(), o.time),
+                x_label: "x (|y - 0.5| < h)".into(),
+                y_label: "|B|".into(),
+                px,
+                pq,
+                exact: Some((xs, exq)),
+            });
+        }
+        rows.push(VariantCost { variant: label.into(), n_gas: o.particles.gas.len(), steps: o.steps, wall: o.wall, norms: e.ev.norms });
+        runs.push((label, o));
+    }
+    let refs_: Vec<(&str, &Outcome)> = runs.iter().map(|(l, o)| (*l, o)).collect();
+    write_histories("current-loop", dir, res, &refs_, &mut lines)?;
+    record_variants("current-loop", dir, req, res, &rows, &|k| k.starts_with("L1rel_B") || k.starts_with("emag_loss"), &mut lines)?;
+    Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: profiles, pass, note: "magnetic-energy decay, both formulations".into() }, lines))
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -57,3 +57,40 @@ ConstantLambdaCooling: { lambda_cgs: 1.0e-23, minimal_temperature: 100.0 }
     let e = build(&spmhd_core::config::ModelContext { config: &cfg }).err().unwrap().to_string();
     assert!(e.contains("ConstantLambdaCooling:lamda_cgs") && e.contains("lambda_cgs"), "{e}");
 }
+
+/// `Schemes: { mhd: vector-potential }` resolves to the vector-potential type (one config key),
+/// with the operator, gauge and resistivity names checked by the scheme.
+#[test]
+fn vector_potential_is_selected_by_one_config_key() {
+    use spmhd::dispatch::{dispatch, select, SchemeVisitor};
+    struct Name;
+    impl SchemeVisitor for Name {
+        type Out = &'static str;
+        fn visit<K: spmhd_core::kernel::Kernel, M: spmhd_physics::mhd::MhdScheme>(self, _: M) -> &'static str {
+            M::NAME
+        }
+    }
+    let yaml = |schemes: &str| {
+        format!(
+            "
+MetaData: {{ run_name: t }}
+TimeIntegration: {{ time_begin: 0, time_end: 1, dt_min: 1e-9, dt_max: 1e-2 }}
+Snapshots: {{ basename: snap, delta_time: 0.1 }}
+Statistics: {{ delta_time: 0.01 }}
+SPH: {{ resolution_eta: 1.2348, CFL_condition: 0.1 }}
+InitialConditions: {{ problem: orszag-tang }}
+MHD: {{ monopole_subtraction: 1.0, artificial_diffusion: 1.0, hyperbolic_dedner: 1.0, hyperbolic_dedner_divv: 0.5, parabolic_dedner: 1.0, resistive_eta: 0.0 }}
+Schemes: {schemes}
+"
+        )
+    };
+    let cfg = spmhd_core::config::Config::from_yaml(&yaml("{ mhd: vector-potential }"), "t.yml", &[]).unwrap();
+    let sel = select(&cfg).unwrap();
+    assert_eq!(dispatch(&cfg, &sel, Name).unwrap(), "vector-potential");
+    let cfg = spmhd_core::config::Config::from_yaml(&yaml("{ mhd: vector-potential, resistivity: ohm }"), "t.yml", &[]).unwrap();
+    let sel = select(&cfg).unwrap();
+    let e = dispatch(&cfg, &sel, Name).err().unwrap().to_string();
+    assert!(e.contains("hopkins2016"), "{e}");
+    let cfg = spmhd_core::config::Config::from_yaml(&yaml("{ mhd: direct-induction }"), "t.yml", &[]).unwrap();
+    assert_eq!(dispatch(&cfg, &select(&cfg).unwrap(), Name).unwrap(), "direct-induction");
+}

@@ -44,3 +44,20 @@ fn noh_quick() {
 fn gresho_quick() {
     quick("gresho");
 }
+
+// Vector potential side by side with direct induction (same ICs; docs/validation-vp.md).
+
+#[test]
+fn alfven_vp_quick() {
+    quick("alfven-vp");
+}
+
+#[test]
+fn orszag_tang_vp_quick() {
+    quick("orszag-tang-vp");
+}
+
+#[test]
+fn current_loop_quick() {
+    quick("current-loop");
+}

@@ -147,6 +147,8 @@ const HSML: (&str, &str, [f64; 5]) = ("SmoothingLength", "SmoothingLengths", dim
 const UINT: (&str, &str, [f64; 5]) = ("InternalEnergy", "InternalEnergies", dims::ENERGY_PER_MASS);
 const DENS: (&str, &str, [f64; 5]) = ("Density", "Densities", dims::DENSITY);
 const BFIELD: (&str, &str, [f64; 5]) = ("MagneticFluxDensities", "MagneticFluxDensities", dims::MAGNETIC_FIELD);
+/// Vector potential (SWIFT VPotential IC name; optional): B·L.
+const AFIELD: (&str, &str, [f64; 5]) = ("MagneticVectorPotentials", "MagneticVectorPotentials", [1.0, 1.0, -2.0, -1.0, 0.0]);
 
 /// Per-file reading context.
 struct Reader<'a> {
@@ -502,6 +504,22 @@ pub fn read_ics(path: &Path, opts: &IcOptions) -> Result<IcData, IoError> {
             }
             None => {}
         }
+        // Optional vector potential for `Schemes:mhd: vector-potential` (SWIFT VPotential reads
+        // it alongside B): physical A at a_begin, then A_c = a^{3γ/2−1} A_phys (B_c = ∇_c × A_c
+        // with ∇_c = a∇). It must describe B minus its mean in a periodic box (mhd::vector_potential).
+        if let (Some((ads, aname)), Some(mhd)) = (r.dataset(&g, gname, AFIELD.0, AFIELD.1)?, gas.mhd.as_mut()) {
+            let av = read_floats3(&r, &ads, &aname, n_gas)?;
+            let alpha = if r.from_snapshot { r.a_exponent(&ads, &aname)? } else { 0.0 };
+            let f = r.file_a.powf(alpha) * a.powf(1.5 * opts.gamma - 1.0) * r.factor(AFIELD.2);
+            mhd.a_vec = Vec::with_capacity(n_gas);
+            for (i, ai) in av.iter().enumerate() {
+                let ac = Vec3::new(ai[0], ai[1], ai[2]) * f;
+                if !ac.iter().all(|c| c.is_finite()) {
+                    return Err(bad(p, &aname, "gas", "MagneticVectorPotentials", i, gas.id[i], format!("{:?}", [ac[0], ac[1], ac[2]]), "vector potentials must be finite"));
+                }
+                mhd.a_vec.push(ac);
+            }
+        }
     }
     let dm = read_collisionless(&r, "PartType1", n_dm, "dark matter", vfac, if opts.remap_ids { n_gas as u64 } else { u64::MAX })?;
     let stars = read_collisionless(&r, "PartType4", n_stars, "star", vfac, if opts.remap_ids { (n_gas + n_dm) as u64 } else { u64::MAX })?;
@@ -629,7 +647,8 @@ fn check_unique_ids(r: &Reader, p: &Particles) -> Result<(), IoError> {
 /// variables when a = 1: `Coordinates` = `x` (comoving), `Velocities` = gas `v` / collisionless
 /// `v_full` (peculiar a·dx/dt), `InternalEnergy` = `u` (physical), `SmoothingLength` = `h`,
 /// `Masses`, `ParticleIDs`, `Density` = `rho` when every density is positive, and
-/// `MagneticFluxDensities` = `b` (physical B) when given. For a cosmological IC at a ≠ 1
+/// `MagneticFluxDensities` = `b` (physical B) when given, `MagneticVectorPotentials` = the
+/// particles' vector potential when they carry one. For a cosmological IC at a ≠ 1
 /// fill the arrays with the IC-convention values (physical u and B, peculiar velocities).
 /// All floats are stored as f64; `/Units` holds `units`.
 pub fn write_ics(path: &Path, p: &Particles, box_size: [f64; 3], units: &UnitSystem, b: Option<&[[f64; 3]]>) -> Result<(), IoError> {
@@ -725,6 +744,11 @@ fn write_ic_contents(path: &Path, file: &hdf5::File, p: &Particles, box_size: [f
         }
         if let Some(b) = b {
             ds(&g, gn, "MagneticFluxDensities", &b.iter().flatten().copied().collect::<Vec<_>>(), 3)?;
+        }
+        // The vector potential of the vector-potential scheme, when the particles carry one.
+        let n = gas.x.len();
+        if let Some(m) = gas.mhd.as_ref().filter(|m| m.a_vec.len() == n || m.a_vec.len() == 2 * n) {
+            ds(&g, gn, "MagneticVectorPotentials", &m.a_vec[..n].iter().flat_map(|a| [a[0], a[1], a[2]]).collect::<Vec<_>>(), 3)?;
         }
     }
     for (gn, c) in [("PartType1", &p.dm), ("PartType4", &p.stars)] {

@@ -307,6 +307,11 @@ impl MhdSchemeMeta {
     }
 }
 
+/// `HydroScheme/MHD Scheme` of the vector-potential formulation (SWIFT's VPotential
+/// `MHD_IMPLEMENTATION`, swift-mhd-notes §1.1); snapshots then carry `MagneticVectorPotentials`
+/// and `VectorPotentialScalarGauges` instead of `DednerScalarsOverCleaningSpeeds` (§1.10).
+pub const VECTOR_POTENTIAL_SCHEME: &str = "Vector potentials";
+
 /// Code identification for `/Code` (§8).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CodeMeta {
@@ -462,7 +467,10 @@ impl SnapshotMeta {
         if cfg.schemes.mhd != "none" {
             let mhd = cfg.mhd.clone().unwrap_or_default();
             let mut mm = MhdSchemeMeta::from_config(&mhd, cfg.mu_0());
-            if cfg.schemes.mhd != "direct-induction" {
+            if cfg.schemes.mhd == "vector-potential" {
+                mm.scheme = VECTOR_POTENTIAL_SCHEME.into();
+                mm.flavour = "Vector Potential (Stasyszyn & Elstner 2015), B = curl A with a Coulomb-gauge-driven gauge scalar, as SWIFT VPotential; direct-induction Maxwell stress and divB subtraction".into();
+            } else if cfg.schemes.mhd != "direct-induction" {
                 mm.scheme = cfg.schemes.mhd.clone();
             }
             m.mhd = Some(mm);
@@ -1343,7 +1351,8 @@ fn write_gas(ctx: &Ctx, file: &hdf5::File, p: &Particles, s: &Sorted) -> Result<
     let o = &s.order;
     let (a, gamma) = (ctx.a, meta.gamma);
     let mhd = gas.mhd.as_ref();
-    let n_mhd = mhd.map_or(0, |m| 2 + (!m.div_b.is_empty()) as usize + (!m.curl_b.is_empty()) as usize + (!m.alpha_ar.is_empty()) as usize);
+    let vp = meta.mhd.as_ref().is_some_and(|mh| mh.scheme == VECTOR_POTENTIAL_SCHEME) && mhd.is_some_and(|m| m.a_vec.len() >= gas.len());
+    let n_mhd = mhd.map_or(0, |m| 2 + vp as usize + (!m.div_b.is_empty()) as usize + (!m.curl_b.is_empty()) as usize + (!m.alpha_ar.is_empty()) as usize);
     let g = type_group(ctx, file, "PartType0", o.len(), 10 + n_mhd + meta.extra_gas_fields.len())?;
     let gn = "PartType0";
 
@@ -1396,14 +1405,36 @@ fn write_gas(ctx: &Ctx, file: &hdf5::File, p: &Particles, s: &Sorted) -> Result<
         let ab = meta.b_a_exponent();
         let b: Vec<f64> = o.iter().flat_map(|&i| { let b = m.b_over_rho[i] * gas.rho[i]; [b[0], b[1], b[2]] }).collect();
         ctx.float_ds(&g, gn, &spec("MagneticFluxDensities", dims::MAGNETIC_FIELD, ab, "Co-moving magnetic flux densities of the particles"), &b, 3, false)?;
-        ctx.float_ds(
-            &g,
-            gn,
-            &spec("DednerScalarsOverCleaningSpeeds", dims::MAGNETIC_FIELD, ab - 1.0, "Dedner scalars over cleaning speeds of the particles"),
-            &gather(&m.psi_over_ch, o),
-            1,
-            false,
-        )?;
+        if vp {
+            // Vector-potential scheme (swift-mhd-notes §1.10): comoving A_c = a^{3γ/2−1} A_phys
+            // (a-exponent 1 − 1.5γ, units B·L) and the gauge scalar G (dA/dτ ∋ −a²∇G, so
+            // G_c = a^{3γ/2−2} φ_phys: a-exponent 2 − 1.5γ, units B·L²/t).
+            ctx.float_ds(
+                &g,
+                gn,
+                &spec("MagneticVectorPotentials", [1.0, 1.0, -2.0, -1.0, 0.0], ab + 1.0, "Co-moving magnetic vector potentials of the particles"),
+                &gather3(&m.a_vec, o, 1.0),
+                3,
+                false,
+            )?;
+            ctx.float_ds(
+                &g,
+                gn,
+                &spec("VectorPotentialScalarGauges", [1.0, 2.0, -3.0, -1.0, 0.0], ab + 2.0, "Co-moving gauge scalars of the vector potential of the particles"),
+                &gather(&m.psi_over_ch, o),
+                1,
+                false,
+            )?;
+        } else {
+            ctx.float_ds(
+                &g,
+                gn,
+                &spec("DednerScalarsOverCleaningSpeeds", dims::MAGNETIC_FIELD, ab - 1.0, "Dedner scalars over cleaning speeds of the particles"),
+                &gather(&m.psi_over_ch, o),
+                1,
+                false,
+            )?;
+        }
         if !m.div_b.is_empty() {
             ctx.float_ds(&g, gn, &spec("MagneticDivergences", dims::MAGNETIC_DIVERGENCE, ab - 1.0, "Co-moving divergences of the magnetic flux density of the particles"), &gather(&m.div_b, o), 1, false)?;
         }

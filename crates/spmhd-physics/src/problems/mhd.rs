@@ -99,7 +99,18 @@ pub fn alfven(resolution: usize) -> Scene {
         let (v, bf) = alfven_state(&pos, 0.0);
         b.add(pos, v, m, rho, p, gamma, bf);
     }
-    b.finish("alfven".into(), domain, gamma, ALFVEN_WAVELENGTH / ALFVEN_B_PAR * rho.sqrt(), true)
+    let mut scene = b.finish("alfven".into(), domain, gamma, ALFVEN_WAVELENGTH / ALFVEN_B_PAR * rho.sqrt(), true);
+    super::set_vector_potential(&mut scene, |x| alfven_vector_potential(x, 0.0));
+    scene
+}
+
+/// Vector potential of the wave's B⊥ (the uniform B∥ k̂ is the mean field the vector-potential
+/// scheme carries separately): A = B⊥/κ, κ = 2π/λ, since (k̂, e₂, e₃) is right-handed
+/// (k̂ × e₂ = e₃) and ∇×(e₂ sin φ + e₃ cos φ) = κ (e₂ sin φ + e₃ cos φ). Coulomb gauge (A ⟂ k̂).
+pub fn alfven_vector_potential(x: &Vec3, t: f64) -> Vec3 {
+    let (k, _, _) = alfven_frame();
+    let (_, b) = alfven_state(x, t);
+    (b - k * ALFVEN_B_PAR) * (ALFVEN_WAVELENGTH / (2.0 * PI))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -124,7 +135,82 @@ pub fn orszag_tang(resolution: usize) -> Scene {
         let bf = Vec3::new(-(tau * sy).sin(), (2.0 * tau * sx).sin(), 0.0) * b0;
         b.add(pos, v, m, rho, p, gamma, bf);
     }
-    b.finish("orszag-tang".into(), domain, gamma, 1.0, true)
+    let mut scene = b.finish("orszag-tang".into(), domain, gamma, 1.0, true);
+    super::set_vector_potential(&mut scene, orszag_tang_vector_potential);
+    scene
+}
+
+/// B = ∇×(A_z ẑ) of the Orszag–Tang field: A_z = B0 (cos 4πx/(4π) + cos 2πy/(2π))
+/// (spmhd-validation.md §3d), B0 = 1/√(4π).
+pub fn orszag_tang_vector_potential(x: &Vec3) -> Vec3 {
+    let b0 = 1.0 / (4.0 * PI).sqrt();
+    let tau = 2.0 * PI;
+    Vec3::new(0.0, 0.0, b0 * ((2.0 * tau * x[0]).cos() / (2.0 * tau) + (tau * x[1]).cos() / tau))
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Current-loop box, loop radius, amplitude and advection velocity (Gardiner & Stone 2005 §5.2).
+pub const CURRENT_LOOP_BOX: [f64; 2] = [2.0, 1.0];
+pub const CURRENT_LOOP_RADIUS: f64 = 0.3;
+pub const CURRENT_LOOP_A0: f64 = 1e-3;
+pub const CURRENT_LOOP_V: [f64; 2] = [2.0, 1.0];
+
+/// Vector potential of the current loop at time t (advected with v, periodic):
+/// A_z = A0 (R − r) for r < R, 0 outside, r the in-plane distance to the moving centre.
+pub fn current_loop_potential(domain: &Domain, x: &Vec3, t: f64) -> Vec3 {
+    let (cx, cy) = current_loop_centre(t);
+    let r = planar_offset(domain, x, cx, cy).norm();
+    Vec3::new(0.0, 0.0, CURRENT_LOOP_A0 * (CURRENT_LOOP_RADIUS - r).max(0.0))
+}
+
+/// Exact field B = ∇×(A_z ẑ) = A0 (−Δy/r, Δx/r, 0) inside the loop at time t.
+pub fn current_loop_field(domain: &Domain, x: &Vec3, t: f64) -> Vec3 {
+    let (cx, cy) = current_loop_centre(t);
+    let d = planar_offset(domain, x, cx, cy);
+    let r = d.norm();
+    if r < CURRENT_LOOP_RADIUS && r > 0.0 {
+        Vec3::new(-d[1] / r, d[0] / r, 0.0) * CURRENT_LOOP_A0
+    } else {
+        Vec3::zeros()
+    }
+}
+
+/// Loop centre at t (starts at the box centre (1, 0.5); back there at t = 1, 2, …).
+pub fn current_loop_centre(t: f64) -> (f64, f64) {
+    (
+        (1.0 + CURRENT_LOOP_V[0] * t).rem_euclid(CURRENT_LOOP_BOX[0]),
+        (0.5 + CURRENT_LOOP_V[1] * t).rem_euclid(CURRENT_LOOP_BOX[1]),
+    )
+}
+
+/// Field-loop advection (Gardiner & Stone 2005 §5.2, 2-D version; spmhd-validation.md §2
+/// `jadvect` and §4.7): periodic slab [0,2) × [0,1) × [0, Lz) (thin: ≥ 6 BCC cells, Lz ≈ 0.25),
+/// ρ = 1, P = 1, γ = 5/3, uniform v = (2, 1, 0), weak loop A_z = A0 (R − r), A0 = 1e-3, R = 0.3
+/// (β ≈ 2e6: the field is passive) centred at (1, 0.5); t_end = 2 (two crossings: the loop is
+/// back at its start at t = 1 and t = 2). B is set point-wise (discontinuous at r = R and at
+/// the centre); the vector-potential scheme starts from A_z instead ([`set_vector_potential`]).
+/// The measure is the magnetic-energy decay E_mag(t)/E_mag(0) and L1 of B against the advected
+/// loop.
+///
+/// [`set_vector_potential`]: super::set_vector_potential
+pub fn current_loop(resolution: usize) -> Scene {
+    let gamma = 5.0 / 3.0;
+    let (rho, p) = (1.0, 1.0);
+    let c = bcc_cells_per_unit(resolution as f64, 8);
+    let kz = ((SLAB_THICKNESS * c as f64).round() as usize).max(super::hydro::THIN_SLAB_CELLS);
+    let cells = [2 * c, c, kz];
+    let size = Vec3::new(CURRENT_LOOP_BOX[0], CURRENT_LOOP_BOX[1], kz as f64 / c as f64);
+    let (x, m, domain) = uniform(cells, size, rho);
+    let v = Vec3::new(CURRENT_LOOP_V[0], CURRENT_LOOP_V[1], 0.0);
+    let mut b = Builder::with_capacity(x.len());
+    for pos in x {
+        let bf = current_loop_field(&domain, &pos, 0.0);
+        b.add(pos, v, m, rho, p, gamma, bf);
+    }
+    let mut scene = b.finish("current-loop".into(), domain, gamma, 2.0, true);
+    super::set_vector_potential(&mut scene, |x| current_loop_potential(&domain, x, 0.0));
+    scene
 }
 
 // ---------------------------------------------------------------------------------------------

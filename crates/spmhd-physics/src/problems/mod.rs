@@ -28,7 +28,7 @@ pub mod operator;
 mod tests;
 
 pub use hydro::{gresho, noh, sedov, sod};
-pub use mhd::{alfven, brio_wu, mhd_blast, monopole, orszag_tang, rotor};
+pub use mhd::{alfven, brio_wu, current_loop, mhd_blast, monopole, orszag_tang, rotor};
 pub use operator::{density_contrast, static_low_beta, thesis_monopole};
 
 use crate::scene::Scene;
@@ -124,6 +124,34 @@ pub const PROBLEMS: &[ProblemInfo] = &[
         quick_resolution: 24,
     },
     ProblemInfo {
+        name: "alfven-vp",
+        description: "The alfven scene (same ICs) validated side by side with the two MHD formulations: direct induction \
+            and the vector potential (Schemes:mhd vector-potential; A = B_perp/kappa, B_par the carried mean field), each \
+            with and without artificial resistivity; L1(B_perp) after one period, convergence orders.",
+        mhd: true,
+        default_resolution: 16,
+        quick_resolution: 8,
+    },
+    ProblemInfo {
+        name: "orszag-tang-vp",
+        description: "The orszag-tang scene (same ICs) run with direct induction and with the vector potential \
+            (A_z = B0 (cos 4 pi x/(4 pi) + cos 2 pi y/(2 pi))): cuts vs GIZMO-MFM at t = 0.5, total-energy conservation \
+            and h|div B|/|B| to t = 1.",
+        mhd: true,
+        default_resolution: 64,
+        quick_resolution: 24,
+    },
+    ProblemInfo {
+        name: "current-loop",
+        description: "Field-loop advection (Gardiner & Stone 2005, 2-D): periodic slab [0,2)x[0,1)x[0,~0.25), rho=1, \
+            P=1, gamma 5/3, v=(2,1,0), A_z = A0 (R - r) for r < R = 0.3, A0 = 1e-3, centre (1,0.5), t_end 2 (loop back \
+            at its start at t = 1, 2); B = A0(-dy/r, dx/r) point-wise for direct induction, A_z for the vector \
+            potential. Measures: magnetic-energy decay and L1(B) vs the advected loop, both formulations.",
+        mhd: true,
+        default_resolution: 32,
+        quick_resolution: 16,
+    },
+    ProblemInfo {
         name: "mhd-blast",
         description: "Magnetised blast wave (SWIFT MagneticBlastWave, swift-mhd-notes 3): rho=1, P=10 for cylindrical \
             r<0.1 about (0.5,0.5), P=0.1 outside (beta_out = 0.2, beta_in = 20), B = (1,1,0)/sqrt2, gamma 5/3, periodic \
@@ -217,8 +245,9 @@ pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
         "noh" => noh(resolution),
         "gresho" => gresho(resolution),
         "brio-wu" => brio_wu(resolution),
-        "alfven" => alfven(resolution),
-        "orszag-tang" => orszag_tang(resolution),
+        "alfven" | "alfven-vp" => alfven(resolution),
+        "orszag-tang" | "orszag-tang-vp" => orszag_tang(resolution),
+        "current-loop" => current_loop(resolution),
         "mhd-blast" => mhd_blast(resolution),
         "rotor" => rotor(resolution),
         "monopole" => monopole(resolution),
@@ -351,6 +380,17 @@ impl Builder {
             t_end,
             mu_0: 1.0,
         }
+    }
+}
+
+/// Stores the scene's vector potential A(x) (comoving; the periodic part, B − ⟨B⟩ = ∇×A) in
+/// `gas.mhd.a_vec` for the vector-potential formulation (`mhd::vector_potential`); the
+/// direct-induction scheme ignores it.
+pub(crate) fn set_vector_potential(scene: &mut Scene, a: impl Fn(&Vec3) -> Vec3) {
+    let gas = &mut scene.particles.gas;
+    let av: Vec<Vec3> = gas.x.iter().map(&a).collect();
+    if let Some(m) = gas.mhd.as_mut() {
+        m.a_vec = av;
     }
 }
 

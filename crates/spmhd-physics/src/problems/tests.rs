@@ -47,7 +47,7 @@ fn sph_density(s: &Scene) -> Vec<(f64, bool)> {
 fn expected_mean_density(s: &Scene, name: &str) -> f64 {
     match name {
         "sod" | "brio-wu" => 0.5 * (1.0 + 0.125),
-        "orszag-tang" => 25.0 / (36.0 * PI),
+        "orszag-tang" | "orszag-tang-vp" => 25.0 / (36.0 * PI),
         "rotor" => {
             let a = PI * ROTOR_RADIUS * ROTOR_RADIUS;
             ROTOR_RHO_IN * a + ROTOR_RHO_OUT * (1.0 - a)
@@ -487,4 +487,53 @@ fn static_low_beta_parameters() {
     assert!((s.t_end - 10.0 * s.domain.size[0] / v_a).abs() < 1e-12);
     let scatter = crate::ics::density_scatter(&g.x, s.domain.size, crate::ics::GLASS_ETA);
     assert!(scatter < 0.01, "glass scatter {scatter}");
+}
+
+/// The vector potentials the MHD scenes carry for the vector-potential scheme: ∇×A (central
+/// differences of the analytic A, step 1e-5: error ~1e-10 of |B|) equals the scene's B minus its
+/// mean (the uniform B∥ of the Alfvén wave), and `gas.mhd.a_vec` holds A at the particles.
+#[test]
+fn vector_potentials_curl_to_the_scene_field() {
+    use crate::problems::mhd::{alfven_vector_potential, current_loop_potential, orszag_tang_vector_potential};
+    let curl = |f: &dyn Fn(&Vec3) -> Vec3, x: &Vec3| {
+        let e = 1e-5;
+        let d = |k: usize| {
+            let mut dx = Vec3::zeros();
+            dx[k] = e;
+            (f(&(x + dx)) - f(&(x - dx))) / (2.0 * e)
+        };
+        let (dx, dy, dz) = (d(0), d(1), d(2));
+        Vec3::new(dy[2] - dz[1], dz[0] - dx[2], dx[1] - dy[0])
+    };
+    for name in ["alfven", "orszag-tang", "current-loop"] {
+        let s = build(name, info(name).unwrap().quick_resolution).unwrap();
+        let g = &s.particles.gas;
+        let m = g.mhd.as_ref().unwrap();
+        let b = s.b_initial.as_ref().unwrap();
+        assert_eq!(m.a_vec.len(), g.len(), "{name}");
+        let domain = s.domain;
+        let a: Box<dyn Fn(&Vec3) -> Vec3> = match name {
+            "alfven" => Box::new(|x: &Vec3| alfven_vector_potential(x, 0.0)),
+            "orszag-tang" => Box::new(|x: &Vec3| orszag_tang_vector_potential(x)),
+            _ => Box::new(move |x: &Vec3| current_loop_potential(&domain, x, 0.0)),
+        };
+        let mean = if name == "alfven" { crate::problems::mhd::alfven_frame().0 * crate::problems::mhd::ALFVEN_B_PAR } else { Vec3::zeros() };
+        let bmax = b.iter().map(|v| v.amax()).fold(0.0, f64::max);
+        let (mut worst, mut checked) = (0.0f64, 0);
+        for i in 0..g.len() {
+            assert!((m.a_vec[i] - a(&g.x[i])).amax() == 0.0, "{name}: a_vec[{i}]");
+            // The loop's A has kinks at r = R and r = 0: skip particles within 1e-4 of them.
+            if name == "current-loop" {
+                let (cx, cy) = crate::problems::mhd::current_loop_centre(0.0);
+                let r = ((g.x[i][0] - cx).powi(2) + (g.x[i][1] - cy).powi(2)).sqrt();
+                if (r - crate::problems::mhd::CURRENT_LOOP_RADIUS).abs() < 1e-4 || r < 1e-4 {
+                    continue;
+                }
+            }
+            worst = worst.max((curl(&*a, &g.x[i]) + mean - b[i]).amax() / bmax);
+            checked += 1;
+        }
+        eprintln!("{name}: max |curl A + <B> - B|/max|B| = {worst:.2e} over {checked} particles");
+        assert!(worst < 1e-6 && checked > g.len() / 2, "{name}: {worst}");
+    }
 }

@@ -282,6 +282,10 @@ impl MhdScheme for VectorPotential {
     #[inline(always)]
     fn gradient_pair(&self, gas: &Gas, m: &MhdFields, p: &MhdPair, ctx: &LoopCtx, acc: &mut VpGrad) {
         let t = &p.terms;
+        if m.a_vec.is_empty() {
+            // No initial field at all (`init_from_b` not called): A ≡ 0, allocated below.
+            return;
+        }
         let (curl, grad) = curl_grad_pair(t, &(m.a_vec[p.i] - m.a_vec[p.j]));
         acc.curl_a += curl;
         acc.grad_a += grad;
@@ -294,6 +298,9 @@ impl MhdScheme for VectorPotential {
     }
 
     fn end_gradient(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: VpGrad, ctx: &LoopCtx) {
+        if m.a_vec.is_empty() {
+            m.a_vec = vec![Vec3::zeros(); 2 * gas.len()];
+        }
         let b_ext = Self::external_field(m, i, ctx);
         let b_i = b_ext + acc.curl_a;
         m.b_over_rho[i] = b_i / gas.rho[i];
