@@ -81,7 +81,7 @@ pub fn ladder(name: &str, quick: bool) -> Vec<usize> {
         "static-low-beta" => (16, &[16, 24]),
         "alfven-vp" => (8, &[8, 12, 16]),
         "orszag-tang-vp" => (24, &[24, 32, 40]),
-        "current-loop" => (16, &[16, 24, 32]),
+        "current-loop" => (12, &[16, 24, 32]),
         _ => (16, &[16]),
     };
     if quick {
@@ -771,6 +771,10 @@ fn alfven_vp_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunErro
         ("VP_noAR", vp_overrides(&["Schemes:resistivity=none"]), "_VP_noAR"),
     ];
     for (label, extra, sfx) in variants {
+        // `--quick` (CI): the two formulations with AR only, the cost of the `alfven` rung.
+        if req.quick && label.ends_with("noAR") {
+            continue;
+        }
         let cfg = config("alfven-vp", res, &req.params, &extra)?;
         let o = match attempt(simulate(&cfg, true))? {
             Ok(o) => o,
@@ -947,7 +951,11 @@ fn current_loop_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunE
     let mut rows = Vec::new();
     let mut runs: Vec<(&str, Outcome)> = Vec::new();
     let mut profiles = Vec::new();
-    for (label, extra) in [("DI", Vec::<String>::new()), ("VP", vp_overrides(&[]))] {
+    for (label, mut extra) in [("DI", Vec::<String>::new()), ("VP", vp_overrides(&[]))] {
+        // `--quick` (CI): the first crossing only (t = 1, loop back at its start).
+        if req.quick {
+            extra.push("TimeIntegration:time_end=1".into());
+        }
         let cfg = config("current-loop", res, &req.params, &extra)?;
         let o = match attempt(simulate(&cfg, true))? {
             Ok(o) => o,
