@@ -4,6 +4,8 @@
 //! * [`sedov`]: Sedov–Taylor point explosion (3-D, general γ).
 //! * [`noh`]: Noh implosion (3-D spherical by default).
 //! * [`gresho`]: Gresho–Chan vortex.
+//! * [`zeldovich`]: Zel'dovich pancake (EdS plane wave before the caustic).
+//! * [`evrard`]: 1-D spherical Lagrangian reference of the Evrard collapse.
 //! * [`reference`](mod@reference): loaders for the tabulated Brio–Wu (HLLD) and Orszag–Tang (GIZMO-MFM)
 //!   references in `<repo>/reference/`, and the Brio–Wu plateau constants.
 //!
@@ -25,11 +27,13 @@
 //!   smooth profiles and an O(jump · fraction of the bin) contribution in bins that contain a
 //!   discontinuity — both shrink with the bin width.
 
+pub mod evrard;
 pub mod gresho;
 pub mod noh;
 pub mod reference;
 pub mod riemann;
 pub mod sedov;
+pub mod zeldovich;
 
 /// Per-particle L1 error, normalised as the mean absolute difference:
 /// `(1/N) Σ_i |q_i − exact(x_i)|`.

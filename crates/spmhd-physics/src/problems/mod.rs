@@ -21,12 +21,14 @@
 //! positions, centres, clean regions) is in [`ProblemInfo::description`], in the constructors'
 //! doc comments and in the public constants of [`hydro`], [`mhd`] and [`operator`].
 
+pub mod cosmo;
 pub mod hydro;
 pub mod mhd;
 pub mod operator;
 #[cfg(test)]
 mod tests;
 
+pub use cosmo::{dark_matter_box, evrard, zeldovich_pancake, PancakeField, PancakeParams};
 pub use hydro::{gresho, noh, sedov, sod};
 pub use mhd::{alfven, brio_wu, mhd_blast, monopole, orszag_tang, rotor};
 pub use operator::{density_contrast, static_low_beta, thesis_monopole};
