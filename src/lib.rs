@@ -11,6 +11,7 @@ pub mod dispatch;
 pub mod run;
 pub mod validate;
 pub mod validate_mhd;
+pub mod validate_cosmo;
 pub mod bench;
 
 pub extern crate spmhd_core;

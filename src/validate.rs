@@ -176,11 +176,13 @@ PhysicalConstants: {{ mu_0: 1.0 }}
 
 /// Problems with a validator, and their descriptions.
 pub fn list() -> Vec<(&'static str, &'static str)> {
-    spmhd_physics::problems::PROBLEMS.iter().filter(|p| has_validator(p.name)).map(|p| (p.name, p.description)).collect()
+    let mut v: Vec<_> = spmhd_physics::problems::PROBLEMS.iter().filter(|p| has_validator(p.name)).map(|p| (p.name, p.description)).collect();
+    v.extend(crate::validate_cosmo::list());
+    v
 }
 
 pub(crate) fn has_validator(name: &str) -> bool {
-    matches!(name, "sod" | "sedov" | "noh" | "gresho") || crate::validate_mhd::has_validator(name)
+    matches!(name, "sod" | "sedov" | "noh" | "gresho") || crate::validate_mhd::has_validator(name) || crate::validate_cosmo::has_validator(name)
 }
 
 /// Error norms and a profile of one finished run.
@@ -373,6 +375,10 @@ pub fn convergence_order(points: &[(usize, f64)]) -> Option<f64> {
 /// Runs the validation ladder of one problem.
 pub fn run(req: &Request) -> Result<Report, RunError> {
     let name = req.problem.as_str();
+    // Cosmology and gravity problems (issue 4) have their own ladder runner.
+    if crate::validate_cosmo::has_validator(name) {
+        return crate::validate_cosmo::run(req);
+    }
     let info = spmhd_physics::problems::info(name).ok_or_else(|| RunError::Other(format!("unknown problem `{name}`; `spmhd validate --list` names them")))?;
     if !has_validator(name) {
         return Err(RunError::Other(format!("problem `{name}` has no validator yet; validated problems: {}", list().iter().map(|p| p.0).collect::<Vec<_>>().join(", "))));

@@ -231,7 +231,7 @@ mod tests {
     /// quoted above): E_kin max 0.450 at t ≈ 0.88, E_th max 1.758, E_pot min −2.543.
     /// Measured (1000 zones): |ΔE/E| ≤ 2.8e-7 to t = 1.2 (the compatible update makes pressure
     /// work exact; what is left is the leapfrog's bounded gravity error and the three-pass
-    /// implicit solve), E_kin max 0.4499 at t = 0.876, E_th max 1.7562, E_pot min −2.5419.
+    /// implicit solve), E_kin max 0.4499 at t = 0.876, E_th max 1.7582, E_pot min −2.5427.
     /// Bounds: 1e-5 for ΔE/E; 1 % for the extrema (the quoted values have 3–4 digits, and
     /// the viscosities of the two codes differ) and 0.02 for the time of the kinetic peak.
     #[test]

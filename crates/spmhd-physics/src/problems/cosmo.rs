@@ -25,6 +25,10 @@ pub enum PancakeField {
     Perpendicular,
     /// B ∥ x̂, along the collapse (comoving B_x = B₀ unchanged).
     Parallel,
+    /// B at 45° in the x–y plane, (x̂ + ŷ) B₀/√2 at the mean density: both cases in one run
+    /// (the kinematic induction of a 1-D compression acts on B_x and B_y independently, so
+    /// comoving B_x = B₀/√2 and B_y = (B₀/√2) ρ/ρ̄).
+    Oblique,
 }
 
 /// The Zel'dovich pancake set-up (spmhd-validation.md §3e; SWIFT ZeldovichPancake_3D).
@@ -111,6 +115,7 @@ pub fn zeldovich_pancake(p: &PancakeParams) -> Result<Scene, String> {
                     PancakeField::None => {}
                     PancakeField::Perpendicular => b.push(Vec3::new(0.0, b0 * delta, 0.0) * b_c_factor),
                     PancakeField::Parallel => b.push(Vec3::new(b0, 0.0, 0.0) * b_c_factor),
+                    PancakeField::Oblique => b.push(Vec3::new(b0, b0 * delta, 0.0) * (b_c_factor * std::f64::consts::FRAC_1_SQRT_2)),
                 }
             }
         }

@@ -1,0 +1,76 @@
+//! The quick rungs of the cosmology and gravity validation problems of issue 4
+//! (`spmhd validate PROBLEM --quick`) pass their acceptance criteria; error norms and timings
+//! are printed (`cargo test --release --test validation_cosmo -- --nocapture`). The
+//! acceptance thresholds and their justification are in `src/validate_cosmo.rs`; the full
+//! ladders (`spmhd validate PROBLEM`) and their figures are in docs/validation.md.
+
+use spmhd::validate::{run, Request};
+use std::time::Instant;
+
+fn quick(problem: &str) -> spmhd::validate::Report {
+    let tmp = tempfile::tempdir().unwrap();
+    // SPMHD_VALIDATE_OUT keeps the outputs (plots, CSV) for inspection.
+    let out = std::env::var_os("SPMHD_VALIDATE_OUT").map(std::path::PathBuf::from).unwrap_or_else(|| tmp.path().to_path_buf());
+    // SPMHD_VALIDATE_PARAMS: extra `-P` style overrides (`;`-separated), for experiments.
+    let params: Vec<String> = std::env::var("SPMHD_VALIDATE_PARAMS").map(|s| s.split(';').filter(|p| !p.is_empty()).map(String::from).collect()).unwrap_or_default();
+    let req = Request { problem: problem.into(), resolutions: vec![], quick: true, output: out.clone(), params };
+    let t0 = Instant::now();
+    let report = run(&req).unwrap_or_else(|e| panic!("validate {problem} --quick: {e}"));
+    println!("{}  ({:.1} s including set-up, {} rayon threads)", report.text.trim_end(), t0.elapsed().as_secs_f64(), rayon::current_num_threads());
+    assert!(!report.norms.is_empty(), "{problem}: no error norms");
+    for (res, name, v) in &report.norms {
+        assert!(v.is_finite(), "{problem} res {res}: {name} = {v}");
+    }
+    let dir = out.join(problem);
+    for f in ["results.csv", "results.json", "error_vs_time.png"] {
+        assert!(dir.join(f).is_file(), "{problem}: {f} not written");
+    }
+    assert!(report.pass, "{problem} --quick FAILS its acceptance criterion:\n{}", report.text);
+    report
+}
+
+fn norm(r: &spmhd::validate::Report, name: &str) -> f64 {
+    r.norms.iter().find(|n| n.1 == name).unwrap_or_else(|| panic!("no norm {name}")).2
+}
+
+#[test]
+fn zeldovich_quick() {
+    let r = quick("zeldovich");
+    // Both variants ran and the MHD one measured both field components.
+    for k in ["hydro_L1_x", "hydro_L1_rho", "mhd_L1_v", "mhd_L1_By", "mhd_L1_Bx"] {
+        norm(&r, k);
+    }
+}
+
+#[test]
+fn expansion_quick() {
+    let r = quick("expansion");
+    assert!(norm(&r, "lattice_B_max_rel_dev") < norm(&r, "glass_B_max_rel_dev").max(1e-4));
+}
+
+#[test]
+fn growth_quick() {
+    quick("growth");
+}
+
+#[test]
+fn ewald_quick() {
+    let r = quick("ewald");
+    assert!(norm(&r, "p50_default") < norm(&r, "p99_default"));
+}
+
+#[test]
+fn evrard_quick() {
+    quick("evrard");
+}
+
+/// The validators can fail: a growth run that stops early (`Cosmology:a_end=0.2`, z = 4)
+/// while the validator expects D(z = 2)² must fail the 5 % gate (it is off by a factor ~0.4).
+#[test]
+fn acceptance_can_fail() {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request { problem: "growth".into(), resolutions: vec![16], quick: true, output: tmp.path().to_path_buf(), params: vec!["Cosmology:a_end=0.2".into()] };
+    let report = run(&req).unwrap();
+    println!("{}", report.text);
+    assert!(!report.pass, "a growth run stopped at z = 4 must fail the D(z=2)^2 check");
+}
