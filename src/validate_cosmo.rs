@@ -212,7 +212,8 @@ pub const PANCAKE_Z_END: f64 = 1.5;
 /// ρ_max/ρ̄ = 3.9 at 12³) and the SPHENIX viscosity, switched on by the physical convergence
 /// of the inner layers, decelerates them (v error 11 % at 12³, concentrated in the two
 /// central planes) and heats them from 0.1 K to ~10⁶ K. The gates are those of the 12³ quick
-/// rung with ~1.5–2× margin (measured: x 2.2e-2, v 0.112, ρ 0.141, B_y 0.126, B_x 0.048);
+/// rung with 1.35–2× margin (measured, mesh 24: x 3.1e-2, v 0.147, ρ 0.140, B_y 0.125,
+/// B_x 0.073; deterministic lattice set-up);
 /// they fail for wrong a-factors or growth (a run stopped at z = 2.5, A = 0.57 instead of
 /// 0.8, would be off by ≈ 0.29 × ⟨|sin kq|⟩ ≈ 0.18 of the displacement amplitude in x). T is reported (mean and median) but not gated: the viscous heating
 /// makes its mean meaningless at these resolutions (docs/validation.md).
@@ -238,8 +239,10 @@ InitialConditions: {{ problem: zeldovich, resolution: {n}, periodic: 1 }}
 Schemes: {{ kernel: wendland-C2, {mhd_schemes}gravity: treepm }}
 ",
         cosmo = cosmology_yaml(&pc::eds(a_i, a_end)),
-        // Mesh of 2n cells: the plane wave lives on the mesh, the short-range tree walk stays
-        // within r_cut = 2.8 spacings (4× cheaper than mesh n at equal accuracy here).
+        // Mesh of 2n cells: the short-range tree walk stays within r_cut = 2.8 spacings, half
+        // the cost of mesh n (34 s vs 62 s per variant at 12³ on the shared machine) for
+        // somewhat larger errors (x 3.1e-2 / v 0.147 vs 2.2e-2 / 0.112 with mesh n: a mesh
+        // finer than the particle planes aliases their CIC deposit).
         grav = gravity_yaml(eps, even_mesh(2 * n), "adaptive"),
         mhd_section = if mhd { COSMO_MHD } else { "" },
         mhd_schemes = if mhd { format!("{COSMO_MHD_SCHEMES}, ") } else { String::new() },

@@ -74,3 +74,20 @@ fn acceptance_can_fail() {
     println!("{}", report.text);
     assert!(!report.pass, "a growth run stopped at z = 4 must fail the D(z=2)^2 check");
 }
+
+/// A full ladder, as `spmhd validate NAME [--resolutions …]` runs it, without building the CLI:
+/// `SPMHD_VALIDATE_PROBLEM=growth SPMHD_VALIDATE_RES=16,32 SPMHD_VALIDATE_OUT=validation \
+///  cargo test --release --test validation_cosmo ladder -- --ignored --nocapture`
+/// (resolutions default to the problem's ladder). Prints the report; fails if it fails.
+#[test]
+#[ignore = "full validation ladder (minutes); set SPMHD_VALIDATE_PROBLEM"]
+fn ladder() {
+    let Ok(problem) = std::env::var("SPMHD_VALIDATE_PROBLEM") else { return };
+    let resolutions: Vec<usize> = std::env::var("SPMHD_VALIDATE_RES").map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect()).unwrap_or_default();
+    let out = std::env::var_os("SPMHD_VALIDATE_OUT").map(std::path::PathBuf::from).unwrap_or_else(|| "validation".into());
+    let req = Request { problem: problem.clone(), resolutions, quick: false, output: out, params: vec![] };
+    let t0 = Instant::now();
+    let report = run(&req).unwrap_or_else(|e| panic!("validate {problem}: {e}"));
+    println!("{}  ({:.1} s in total, {} rayon threads)", report.text.trim_end(), t0.elapsed().as_secs_f64(), rayon::current_num_threads());
+    assert!(report.pass, "{problem} ladder FAILS");
+}
