@@ -161,7 +161,7 @@ fn scheme_not_compiled_in_names_the_feature() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     for (line, key, feature) in [
-        ("Schemes: { mhd: vector-potential }", "Schemes:mhd", "--features mhd-vector-potential"),
+        ("Schemes: { star_formation: eagle }", "Schemes:star_formation", "--features subgrid-eagle"),
         ("Schemes: { cooling: eagle }", "Schemes:cooling", "--features cooling-eagle"),
     ] {
         let cfg = write(d, "feature.yml", &format!("{SOD}{MHD}{line}\n"));
