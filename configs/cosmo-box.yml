@@ -45,7 +45,11 @@ Statistics:
 
 Gravity:
   eta: 0.025
-  MAC: geometric
+  # SWIFT's adaptive opening criterion: the geometric one (θ = 0.7) gives 7 % median / 62 %
+  # 99th-percentile force errors with this quadrupole TreePM (`spmhd validate ewald`) and
+  # spurious growth on small scales (`spmhd validate growth`).
+  MAC: adaptive
+  epsilon_fmm: 0.001
   theta_cr: 0.7
   # 1/25 of the mean inter-particle separation (50/16 cMpc), capped at 50 physical kpc.
   comoving_DM_softening: 0.125

@@ -202,6 +202,14 @@ impl SelfGravity for TreeGravity {
     fn accelerations(&self, x: &[Vec3], m: &[f64], eps: &[f64], targets: &[usize], _a: f64) -> Vec<Vec3> {
         self.solver.accelerations(x, m, eps, self.box_size, targets, self.g_newton).acc
     }
+    fn accelerations_from_previous(&self, x: &[Vec3], m: &[f64], eps: &[f64], targets: &[usize], _a: f64, a_old: &[f64]) -> Vec<Vec3> {
+        // A particle without a previous acceleration (0) would open every node: fall back to
+        // the estimate pass then.
+        if a_old.iter().any(|&v| !(v > 0.0)) {
+            return self.solver.accelerations(x, m, eps, self.box_size, targets, self.g_newton).acc;
+        }
+        self.solver.accelerations_with_estimate(x, m, eps, self.box_size, targets, self.g_newton, Some(a_old)).acc
+    }
     fn softening(&self, gas: bool, a: f64) -> f64 {
         let p = self.solver.params();
         // Validated when the solver was built (`gravity`).

@@ -158,15 +158,23 @@ fn unknown_scheme_names_are_reported_with_the_known_ones() {
 
 #[test]
 fn scheme_not_compiled_in_names_the_feature() {
+    // Every catalogue model whose cargo feature this build leaves out must be refused by
+    // `check-config` and `run` with the feature's name. The default build compiles every
+    // first-party model in, so this exercises the path in reduced builds
+    // (`--no-default-features --features …`); the message itself is checked in
+    // tests/registry.rs either way.
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    for (line, key, feature) in [
-        ("Schemes: { star_formation: eagle }", "Schemes:star_formation", "--features subgrid-eagle"),
-        ("Schemes: { cooling: eagle }", "Schemes:cooling", "--features cooling-eagle"),
-    ] {
-        let cfg = write(d, "feature.yml", &format!("{SOD}{MHD}{line}\n"));
-        fails(&["check-config", &cfg], d, &[key, feature, "not compiled into this binary"]);
-        fails(&["run", &cfg, "-o", "out"], d, &[key, feature]);
+    for (axis, name, feature) in CATALOGUE {
+        if spmhd::feature_enabled(feature) || *axis == Axis::Kernel {
+            continue;
+        }
+        let key = axis.config_key();
+        let field = key.trim_start_matches("Schemes:");
+        let cfg = write(d, "feature.yml", &format!("{SOD}{MHD}Schemes: {{ {field}: {name} }}\n"));
+        let want = format!("--features {feature}");
+        fails(&["check-config", &cfg], d, &[key, &want, "not compiled into this binary"]);
+        fails(&["run", &cfg, "-o", "out"], d, &[key, &want]);
     }
 }
 
@@ -252,7 +260,7 @@ fn features_lists_every_axis_and_model() {
         let hits: Vec<&String> = lines.iter().filter(|l| l.split_whitespace().next() == Some(name)).collect();
         assert_eq!(hits.len(), 1, "{} `{name}` should be listed once under its axis:\n{out}", axis.trait_name());
         let l = hits[0];
-        let default_on = *feature == "(always)" || ["hydro-sphenix", "mhd-direct-induction", "mhd-vector-potential", "gravity-treepm", "cooling-none", "subgrid-none"].contains(feature);
+        let default_on = *feature == "(always)" || spmhd::feature_enabled(feature);
         if default_on {
             assert!(l.contains(&format!("feature {feature}")) && !l.contains("NOT COMPILED IN"), "`{name}` is in the default build:\n{l}");
         } else {

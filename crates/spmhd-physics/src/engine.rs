@@ -49,6 +49,11 @@ pub trait SelfGravity: Send + Sync {
     /// Comoving accelerations (kicked with ∫dt/a) of `targets` from all particles, given
     /// comoving positions, masses and comoving (Plummer-equivalent) softenings.
     fn accelerations(&self, x: &[Vec3], m: &[f64], softening: &[f64], targets: &[usize], a: f64) -> Vec<Vec3>;
+    /// As [`Self::accelerations`], given |a| of every particle from its previous step (the
+    /// adaptive opening criterion's estimate, so no extra estimate pass is needed).
+    fn accelerations_from_previous(&self, x: &[Vec3], m: &[f64], softening: &[f64], targets: &[usize], a: f64, _a_old: &[f64]) -> Vec<Vec3> {
+        self.accelerations(x, m, softening, targets, a)
+    }
     /// Comoving softening of a gas (`true`) or collisionless particle at scale factor `a`
     /// (comoving value capped by the physical maximum, SWIFT `Gravity:` keys).
     fn softening(&self, gas: bool, a: f64) -> f64;
@@ -383,7 +388,14 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if targets.is_empty() {
             return Ok(());
         }
-        let acc = g.accelerations(&x, &m, &eps, &targets, a);
+        // After the first step every particle carries its previous acceleration: hand it to the
+        // adaptive MAC as its estimate (SWIFT keeps `old_a_grav` for the same purpose).
+        let acc = if self.state.initialised {
+            let a_old: Vec<f64> = p.gas.a_grav.iter().chain(&p.dm.a_grav).chain(&p.stars.a_grav).map(|v| v.norm()).collect();
+            g.accelerations_from_previous(&x, &m, &eps, &targets, a, &a_old)
+        } else {
+            g.accelerations(&x, &m, &eps, &targets, a)
+        };
         let (step, time) = (self.state.step, self.time());
         for (k, &t) in targets.iter().enumerate() {
             let v = acc[k];
