@@ -13,9 +13,10 @@
 //!   wrongly says "Bx"). Being digitised, these are accurate to a few per cent only: use
 //!   tolerances ≥ 5–10 %. `Berr` is log10(h |∇·B| / |B|).
 //!
-//! Files are located at `env!("CARGO_MANIFEST_DIR")/../../reference`, i.e. relative to the
-//! source tree (the CI machine has only the repository). [`reference_dir`] can be overridden
-//! with the environment variable `SPMHD_REFERENCE_DIR`.
+//! The files are compiled into the library ([`embedded`]), so an installed or copied `spmhd`
+//! binary finds them wherever it runs (a path baked in at build time breaks as soon as the
+//! build tree moves). Setting `SPMHD_REFERENCE_DIR` reads them from that directory instead
+//! (to try another reference solution without rebuilding).
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -165,8 +166,8 @@ impl Table {
     }
 }
 
-/// Directory holding the reference files: `$SPMHD_REFERENCE_DIR` if set, else
-/// `env!("CARGO_MANIFEST_DIR")/../../reference` (the repository's `reference/`).
+/// Directory holding the reference files on disk: `$SPMHD_REFERENCE_DIR` if set, else the
+/// source tree's `reference/` (the loaders use the embedded copies unless the variable is set).
 pub fn reference_dir() -> PathBuf {
     if let Some(d) = std::env::var_os("SPMHD_REFERENCE_DIR") {
         return PathBuf::from(d);
@@ -177,16 +178,52 @@ pub fn reference_dir() -> PathBuf {
         .join("reference")
 }
 
+/// Reference files compiled into the library, by file name relative to `reference/`.
+pub fn embedded(rel: &str) -> Option<&'static [u8]> {
+    macro_rules! files {
+        ($($f:literal),* $(,)?) => {
+            match rel {
+                $($f => Some(include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../reference/", $f)).as_slice()),)*
+                _ => None,
+            }
+        };
+    }
+    files!(
+        "brio-wu-hlld-N4000-t0.1.txt.gz",
+        "orszag-tang-gizmo-mfm-t0.5-y0.3125/rho_vs_x.csv",
+        "orszag-tang-gizmo-mfm-t0.5-y0.3125/Bx_vs_x.csv",
+        "orszag-tang-gizmo-mfm-t0.5-y0.3125/By_vs_x.csv",
+        "orszag-tang-gizmo-mfm-t0.5-y0.3125/Berr_vs_x.csv",
+    )
+}
+
+/// Text of the reference file `rel`: from `$SPMHD_REFERENCE_DIR` when set, else the embedded
+/// copy. Returns the text and a name for messages.
+fn reference_text(rel: &str) -> Result<(String, String), String> {
+    if std::env::var_os("SPMHD_REFERENCE_DIR").is_some() {
+        let path = reference_dir().join(rel);
+        return Ok((read_text(&path)?, path.display().to_string()));
+    }
+    let bytes = embedded(rel).ok_or_else(|| format!("no reference file {rel} is embedded (set SPMHD_REFERENCE_DIR to a directory holding it)"))?;
+    let src = format!("<embedded reference/{rel}>");
+    Ok((decode(bytes.to_vec(), &src)?, src))
+}
+
 fn read_text(path: &Path) -> Result<String, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    decode(bytes, &path.display().to_string())
+}
+
+/// UTF-8 text of `bytes`, gunzipped first when they start with the gzip magic.
+fn decode(bytes: Vec<u8>, src: &str) -> Result<String, String> {
     if bytes.starts_with(&[0x1f, 0x8b]) {
         let mut s = String::new();
         flate2::read::GzDecoder::new(bytes.as_slice())
             .read_to_string(&mut s)
-            .map_err(|e| format!("cannot gunzip {}: {e}", path.display()))?;
+            .map_err(|e| format!("cannot gunzip {src}: {e}"))?;
         Ok(s)
     } else {
-        String::from_utf8(bytes).map_err(|e| format!("{} is not UTF-8: {e}", path.display()))
+        String::from_utf8(bytes).map_err(|e| format!("{src} is not UTF-8: {e}"))
     }
 }
 
@@ -194,8 +231,11 @@ fn read_text(path: &Path) -> Result<String, String> {
 /// bytes). Column names come from the last `#` comment line before the data (`# x rho …`);
 /// other `#` lines and blank lines are ignored.
 pub fn load_whitespace_table(path: &Path) -> Result<Table, String> {
-    let text = read_text(path)?;
-    let src = path.display().to_string();
+    parse_whitespace_table(&read_text(path)?, path.display().to_string())
+}
+
+/// [`load_whitespace_table`] on text already read; `src` names it in messages.
+pub fn parse_whitespace_table(text: &str, src: String) -> Result<Table, String> {
     let mut names: Option<Vec<String>> = None;
     let mut cols: Vec<Vec<f64>> = Vec::new();
     for (ln, line) in text.lines().enumerate() {
@@ -236,8 +276,11 @@ pub fn load_whitespace_table(path: &Path) -> Result<Table, String> {
 /// Load a comma-separated numeric table with exactly one header line; `names` replaces the
 /// header's column names (the digitised headers carry misleading unit labels).
 pub fn load_csv_table(path: &Path, names: &[&str]) -> Result<Table, String> {
-    let text = read_text(path)?;
-    let src = path.display().to_string();
+    parse_csv_table(&read_text(path)?, path.display().to_string(), names)
+}
+
+/// [`load_csv_table`] on text already read; `src` names it in messages.
+pub fn parse_csv_table(text: &str, src: String, names: &[&str]) -> Result<Table, String> {
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for (ln, line) in text.lines().enumerate().skip(1) {
         let line = line.trim();
@@ -281,7 +324,8 @@ pub const BRIO_WU_RIGHT: [f64; 8] = [0.125, 0.1, 0.0, 0.0, 0.0, 0.75, -1.0, 0.0]
 /// The solution is self-similar: to compare at another time `t`, interpolate at
 /// `x · 0.1 / t`.
 pub fn brio_wu_reference() -> Result<Table, String> {
-    let t = load_whitespace_table(&reference_dir().join(BRIO_WU_FILE))?;
+    let (text, src) = reference_text(BRIO_WU_FILE)?;
+    let t = parse_whitespace_table(&text, src)?;
     let want = ["x", "rho", "p", "vx", "vy", "vz", "Bx", "By", "Bz"];
     if t.columns != want {
         return Err(format!(
@@ -454,8 +498,8 @@ impl OrszagTangQuantity {
 /// Orszag–Tang GIZMO-MFM cut at t = 0.5, y = 0.3125 for one quantity: a two-column table
 /// `("x", q.column())`, sorted by x, duplicate digitised x merged (averaged).
 pub fn orszag_tang_cut(q: OrszagTangQuantity) -> Result<Table, String> {
-    let path = reference_dir().join(ORSZAG_TANG_DIR).join(q.file_name());
-    load_csv_table(&path, &["x", q.column()])
+    let (text, src) = reference_text(&format!("{ORSZAG_TANG_DIR}/{}", q.file_name()))?;
+    parse_csv_table(&text, src, &["x", q.column()])
 }
 
 /// All four Orszag–Tang cuts.
@@ -484,6 +528,20 @@ pub fn orszag_tang_reference() -> Result<OrszagTangReference, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The embedded copies are the repository's files byte for byte (a stale or missing
+    /// embedding would silently change every Brio–Wu and Orszag–Tang figure).
+    #[test]
+    fn embedded_references_match_the_source_tree() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference");
+        let mut rels = vec![BRIO_WU_FILE.to_string()];
+        rels.extend(OrszagTangQuantity::ALL.iter().map(|q| format!("{ORSZAG_TANG_DIR}/{}", q.file_name())));
+        for rel in rels {
+            let disk = std::fs::read(dir.join(&rel)).unwrap();
+            assert_eq!(embedded(&rel).unwrap_or_else(|| panic!("{rel} not embedded")), disk.as_slice(), "{rel}");
+        }
+        assert!(embedded("nope.txt").is_none());
+    }
 
     #[test]
     fn analytic_reference_brio_wu_loads() {
