@@ -1,4 +1,4 @@
-//! The quick rung (`spmhd validate PROBLEM --quick`, what CI runs) of every hydro validation
+//! The quick rung (`spmhd validate PROBLEM --quick`, what CI runs) of every hydro and MHD validation
 //! problem passes its acceptance criterion; the error norms and timings are printed
 //! (`cargo test --release --test validation_quick -- --nocapture`).
 
@@ -99,4 +99,117 @@ fn current_loop_quick() {
     // Pure advection: the vector potential, free of divergence errors, loses no more magnetic
     // energy by t = 1 than direct induction (measured 0.5 % vs 2.6 % at resolution 16).
     assert!(norm(&r, "emag_loss_VP") <= norm(&r, "emag_loss_DI"), "{}", r.text);
+}
+
+// ---------------------------------------------------------------------------------------
+// MHD problems (issue 3). The quick rungs run in CI; the ladders and their figures are in
+// docs/validation.md ("MHD (issue 3)").
+
+/// Brio–Wu at the quick resolution (24 per unit length of the dense lattice, 2,880
+/// particles): the plateau gate (2 % of the HLLD reference) needs ≥ 64 (the ladder), because
+/// at 24 the sparse side has 12 particles per unit length and the plateaus between the
+/// compound wave and the slow shock are 2–3 smoothing lengths wide. The quick test checks what
+/// must hold at any resolution — finite fields, the undisturbed left state within 2 %, the
+/// divergence error far below Phantom's abort limit — and pins the L1 errors with 35 % margin
+/// over the measured values (ρ 4.47e-2, B_y 0.120) so a regression in the shock capturing fails.
+#[test]
+fn brio_wu_quick() {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request { problem: "brio-wu".into(), resolutions: vec![], quick: true, output: tmp.path().to_path_buf(), params: vec![] };
+    let r = run(&req).unwrap_or_else(|e| panic!("validate brio-wu --quick: {e}"));
+    println!("{}", r.text);
+    assert!(tmp.path().join("brio-wu/results.csv").is_file());
+    assert!(norm(&r, "plateau_max_rel_err:left_state") < 0.02, "{}", r.text);
+    assert!(norm(&r, "L1_rho_binned") < 0.06, "{}", r.text);
+    assert!(norm(&r, "L1_By_binned") < 0.16, "{}", r.text);
+    assert!(norm(&r, "mean_R0") < 1e-2, "{}", r.text);
+    // Energy: the Dedner parabolic damping and the tensile-instability correction are not
+    // energy-conserving by construction; measured −1.2e-2 here, gate 3e-2.
+    assert!(norm(&r, "energy_rel_change").abs() < 3e-2, "{}", r.text);
+}
+
+/// Circularly polarised Alfvén wave, one period at 4,000 particles: L1(B⊥) within 2× Phantom's
+/// at the same N (the problem's gate; measured 4.53e-2 vs 4.31e-2).
+#[test]
+fn alfven_quick() {
+    let r = quick("alfven");
+    // Without artificial resistivity the wave keeps its amplitude (measured 1.001); with the
+    // Hopkins switch it is damped but by less than 20 % in one period (measured 0.885).
+    assert!((norm(&r, "amplitude_ratio_noAR") - 1.0).abs() < 0.05, "{}", r.text);
+    assert!(norm(&r, "amplitude_ratio") > 0.8, "{}", r.text);
+}
+
+/// Magnetised blast (P jump 100, β_out = 0.2) and fast rotor: stiff cases with strong shocks
+/// in a magnetically dominated medium; the rung gates are finiteness, |ΔE/E| < 1e-2 and
+/// Phantom's abort limits on h|∇·B|/|B| (mean < 0.1, max < 100 at all times).
+#[test]
+fn mhd_blast_quick() {
+    quick("mhd-blast");
+}
+
+#[test]
+fn rotor_quick() {
+    quick("rotor");
+}
+
+/// Dedner cleaning of a divergence blob: with cleaning the mean h|∇·B|/|B| falls below 0.1 of
+/// its initial value over one crossing (the rung gate; measured ×0.010); without cleaning it
+/// must not (measured ×1.33) — otherwise the test would not show what the cleaning does.
+#[test]
+fn monopole_quick() {
+    let r = quick("monopole");
+    assert!(norm(&r, "decay_factor_noclean") > 0.5, "{}", r.text);
+}
+
+/// Thesis §4.2 monopole (eqs. 4.8–4.13): ∇·B against the analytic −2B_m/r in the clean
+/// annulus H < r < r_s − H within 1 % on average (measured 3.7e-3 at n = 32), zero outside the
+/// monopole to round-off, and both operators agree on this uniform-density grid.
+#[test]
+fn thesis_monopole_quick() {
+    let r = quick("thesis-monopole");
+    for op in ["symmetric", "anti-symmetric"] {
+        assert!(norm(&r, &format!("{op}:clean_rel_err_mean")) < 1e-2, "{}", r.text);
+        assert!(norm(&r, &format!("{op}:far_R0_max")) < 1e-12, "{}", r.text);
+    }
+    assert!(norm(&r, "symmetric:sym_minus_anti_max") < 1e-12, "{}", r.text);
+}
+
+/// Thesis §4.1: a constant field across a density jump. The anti-symmetric (difference)
+/// operator is exact for a constant field at any contrast; the symmetric one is exact only
+/// without contrast and errs by O(1) at a factor-2 jump (thesis fig. 4.1/4.2; measured 0.23 by
+/// mass, 0.28 by spacing).
+fn density_contrast_checks(problem: &str) {
+    let r = quick(problem);
+    let mut contrasts = 0;
+    for (_, name, v) in &r.norms {
+        if let Some(ratio) = name.strip_prefix("anti-symmetric:R_max_ratio") {
+            assert!(*v < 1e-13, "{problem}: anti-symmetric ∇·B of a constant field at contrast {ratio} = {v}");
+            contrasts += 1;
+        }
+    }
+    assert!(contrasts >= 4, "{problem}: only {contrasts} contrasts measured");
+    assert!(norm(&r, "symmetric:R_max_ratio1") < 1e-13, "{}", r.text);
+    let sym2 = norm(&r, "symmetric:R_mean_ratio2");
+    assert!(sym2 > 0.1 && sym2 < 0.5, "{problem}: symmetric error at contrast 2 = {sym2}");
+}
+
+#[test]
+fn density_contrast_quick() {
+    density_contrast_checks("density-contrast");
+}
+
+#[test]
+fn density_contrast_spacing_quick() {
+    density_contrast_checks("density-contrast-spacing");
+}
+
+/// Static field at β = 1e-3 for 10 Alfvén crossings on a glass: with the tensile correction
+/// (Børve et al. 2001, thesis eq. 2.36) no particles pair (the rung gate: pair fraction
+/// ≤ 1 %); without it the tensile instability must clump the glass (measured 5 % pairs, v_rms
+/// 0.11 v_A) — the validator flags that as `clumping_shown`.
+#[test]
+fn static_low_beta_quick() {
+    let r = quick("static-low-beta");
+    assert_eq!(norm(&r, "tensile_off:clumping_shown"), 1.0, "{}", r.text);
+    assert!(norm(&r, "tensile_on:v_rms") < 1e-2, "{}", r.text);
 }
