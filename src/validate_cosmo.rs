@@ -6,16 +6,22 @@
 //! | `expansion` | uniform ΛCDM box z = 63 → 0 without gravity, constant comoving field, on a lattice and on a glass: max \|a²B_phys − B₀\|/B₀, mean/max h\|∇·B\|/\|B\| at start and end | lattice 1e-4, glass 1e-3, ∇·B ≤ its initial level |
 //! | `growth` | DM-only ΛCDM box, TreePM, z = 63 → 2: P(k)/P₀(k) ÷ (D/D₀)² − 1 in the low-k bins | 5 % |
 //! | `ewald` | TreePM vs Ewald on a random periodic set: 50/99/99.9 % relative force errors, error vs cost over θ_cr and mesh sizes | 99 % < 1 % at the default MAC with mesh ≈ N^{1/3} |
+//! | `zeldovich-vp` | the MHD pancake of `zeldovich` with direct induction and with the vector potential side by side (issue 7): the same norms, E_mag against flux freezing, h\|∇·B\|/\|B\| with both SPH divergence operators | see [`zeldovich_vp_pass`] |
+//! | `expansion-vp` | `expansion` with both formulations on both layouts | as `expansion`; vector potential on the lattice to round-off ([`EXPANSION_VP_LATTICE_TOL`]) |
 //! | `evrard` | Evrard collapse, open boundaries, tree gravity, weak B_z: \|ΔE/E\| to t = 0.8; binned ρ, v_r, entropy profiles vs the 1-D Lagrangian reference ([`spmhd_physics::analytic::evrard`]) | see [`evrard_pass`] |
 //!
 //! Each problem runs a ladder of resolutions (`--quick`: the smallest rung only) and writes
 //! `results.{csv,json}` (one row per rung and norm, with wall time and threads),
-//! `error_vs_time.png` and per-rung profile plots into `<output>/<problem>/`.
+//! `error_vs_time.png` and per-rung profile plots into `<output>/<problem>/`; the `-vp` problems
+//! also write `variants.csv` and `error_vs_wall_variants.png` (each formulation's error against
+//! its own wall time, `validate_mhd::record_variants`).
 
 use crate::run::RunError;
+use crate::validate_mhd::{record_variants, reevaluate, VariantCost};
 use crate::validate::{simulate_scene, Outcome, ProfilePlot, Report, Request};
 use spmhd_core::config::Config;
 use spmhd_core::cosmology::{Cosmology, CosmologyParams};
+use spmhd_core::kernel::KernelChoice;
 use spmhd_core::particles::Vec3;
 use spmhd_core::units::UnitSystem;
 use spmhd_io::plot::{plot_error_vs_time, plot_lines, plot_profiles, PlotOptions, Series};
@@ -30,9 +36,11 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The problems of this module with their descriptions.
-pub const COSMO_VALIDATIONS: [(&str, &str); 5] = [
+pub const COSMO_VALIDATIONS: [(&str, &str); 7] = [
     ("zeldovich", "Zel'dovich pancake (EdS, lambda = 64 Mpc, h = 1, z_c = 1, z_i = 100, T_i = 100 K; SWIFT ZeldovichPancake_3D): gas only, TreePM, run to z = 1.5 (rho_max = 5 rho_mean); hydro and MHD (comoving B0 = 0.01 muG at 45 deg in x-y) against the analytic solution"),
+    ("zeldovich-vp", "MHD Zel'dovich pancake (as zeldovich) with direct induction and with the vector potential (A_z = B0y x displacement, B_ext = B0) side by side: flux freezing B_y = B0y rho/rho_mean, B_x = B0x, div B with both operators, E_mag (--quick: vector potential only)"),
     ("expansion", "Uniform expanding box (FLAMINGO LCDM, z = 63 -> 0, no gravity, constant comoving field 1e-6 muG) on a lattice and on a glass: comoving B constant, div B at its initial level"),
+    ("expansion-vp", "Uniform expanding box (as expansion) with direct induction and with the vector potential (B carried as B_ext a^(3 gamma/2 - 2), A = 0) on a lattice and on a glass"),
     ("growth", "Linear growth: dark-matter-only LCDM box (500 cMpc, EH98, z = 63 -> 2, TreePM): low-k P(k) grows as D(a)^2"),
     ("ewald", "TreePM forces on a random periodic set against an Ewald sum: 50/99/99.9 % relative errors, error vs cost over opening angles and mesh sizes"),
     ("evrard", "Evrard (1988) adiabatic collapse, M = R = G = 1, u = 0.05, open boundaries, tree gravity, weak field Bz = 0.01 (beta ~ 200): energy conservation and rho, v_r, entropy profiles at t = 0.8 against a 1-D Lagrangian reference"),
@@ -49,8 +57,8 @@ pub fn list() -> Vec<(&'static str, &'static str)> {
 /// Resolutions of a ladder (`quick`: the CI rung).
 pub fn ladder(name: &str, quick: bool) -> Vec<usize> {
     let (q, full): (usize, &[usize]) = match name {
-        "zeldovich" => (12, &[12, 16, 24]),
-        "expansion" => (6, &[6, 8, 12]),
+        "zeldovich" | "zeldovich-vp" => (12, &[12, 16, 24]),
+        "expansion" | "expansion-vp" => (6, &[6, 8, 12]),
         "growth" => (16, &[16, 32, 64]),
         "ewald" => (2000, &[2000, 5000, 10000]),
         "evrard" => (12, &[12, 16, 24]),
@@ -79,6 +87,15 @@ fn err(e: impl std::fmt::Display) -> RunError {
     RunError::Other(e.to_string())
 }
 
+/// First rung of the ladder the request runs (restarts `variants.csv`).
+fn first_rung(name: &str, req: &Request) -> Option<usize> {
+    if req.resolutions.is_empty() {
+        ladder(name, req.quick).first().copied()
+    } else {
+        req.resolutions.first().copied()
+    }
+}
+
 /// Runs the validation ladder of one cosmology/gravity problem.
 pub fn run(req: &Request) -> Result<Report, RunError> {
     let name = req.problem.as_str();
@@ -97,6 +114,8 @@ pub fn run(req: &Request) -> Result<Report, RunError> {
         let rung = match name {
             "zeldovich" => zeldovich_rung(res, req)?,
             "expansion" => expansion_rung(res, req)?,
+            "zeldovich-vp" => zeldovich_vp_rung(res, req, &dir, first_rung(name, req))?,
+            "expansion-vp" => expansion_vp_rung(res, req, &dir, first_rung(name, req))?,
             "growth" => growth_rung(res, req, &dir)?,
             "ewald" => ewald_rung(res, &dir)?,
             "evrard" => evrard_rung(res, req)?,
@@ -158,6 +177,19 @@ const COSMO_UNITS: &str = "InternalUnitSystem: { UnitMass_in_cgs: 1.98841e43, Un
 /// The production MHD settings of `configs/cosmo-box.yml`.
 const COSMO_MHD: &str = "MHD: { monopole_subtraction: 1.0, artificial_diffusion: 0.0, hyperbolic_dedner: 1.0, hyperbolic_dedner_divv: 0.5, parabolic_dedner: 1.0, resistive_eta: 0.0 }";
 const COSMO_MHD_SCHEMES: &str = "mhd: direct-induction, divergence_operator: symmetric, cleaning: dedner, resistivity: none";
+/// The formulations of the `-vp` problems: (label, norm prefix, internal overrides). The
+/// vector potential differs from the production scheme in `Schemes:mhd` only: the same ICs,
+/// MHD constants, Børve correction and (diagnostic) symmetric ∇·B operator; `cleaning: dedner`
+/// drives its gauge scalar towards the Coulomb gauge instead of cleaning B.
+const FORMULATIONS: [(&str, &str, &str); 2] = [("DI", "di", ""), ("VP", "vp", "Schemes:mhd=vector-potential")];
+
+fn formulation_overrides(ov: &str) -> Vec<String> {
+    if ov.is_empty() {
+        vec![]
+    } else {
+        vec![ov.to_string()]
+    }
+}
 
 fn cosmology_yaml(c: &CosmologyParams) -> String {
     format!(
@@ -182,6 +214,31 @@ fn config(yaml: &str, name: &str, req: &Request, internal: &[String]) -> Result<
     let mut ov = req.params.clone();
     ov.extend_from_slice(internal);
     Ok(Config::from_yaml(yaml, &format!("validate:{name}"), &ov)?)
+}
+
+/// Mean h|∇·B|/|B| over the gas with the symmetric (thesis eq. 2.17) and the anti-symmetric
+/// difference (eq. 2.18) SPH divergence, re-evaluated from the final state whichever operator
+/// the run used (`validate_mhd::reevaluate`). The difference form is the one paired with the
+/// SPH curl of the vector potential (B = B_ext + ∇×A by SE15 §2's difference curl): its ∇·B
+/// is the commutator error of two difference operators only. The symmetric form measures a
+/// uniform field on a non-uniform particle set as divergent (its discretisation error), which
+/// dominates the production scheme's reported ∇·B in the pancake.
+fn div_b_operators(o: &Outcome, kernel: &str) -> Result<(f64, f64), RunError> {
+    let g = &o.particles.gas;
+    let m = g.mhd.as_ref().ok_or_else(|| err("no MHD fields"))?;
+    let kc = KernelChoice::from_name(kernel).ok_or_else(|| err(format!("kernel `{kernel}`")))?;
+    let all: Vec<usize> = (0..g.len()).collect();
+    let re = spmhd_core::with_kernel!(kc, K => reevaluate::<K>(g, m, &o.domain, &all, None));
+    let (mut s, mut a) = (0.0, 0.0);
+    for (i, r) in re.iter().enumerate() {
+        let b = (m.b_over_rho[i] * g.rho[i]).norm();
+        if b > 0.0 {
+            s += g.h[i] * r.div_sym.abs() / b;
+            a += g.h[i] * r.div_anti.abs() / b;
+        }
+    }
+    let nf = g.len().max(1) as f64;
+    Ok((s / nf, a / nf))
 }
 
 /// Mean and max of h|∇·B|/|B| over the gas.
@@ -222,6 +279,27 @@ fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
     let lim = [("hydro_L1_x", 0.05), ("hydro_L1_v", 0.2), ("hydro_L1_rho", 0.25), ("mhd_L1_x", 0.05), ("mhd_L1_v", 0.2), ("mhd_L1_rho", 0.25), ("mhd_L1_By", 0.25), ("mhd_L1_Bx", 0.1)];
     lim.iter().all(|(k, l)| get(k).is_some_and(|v| v.is_finite() && v < *l))
 }
+
+/// Acceptance of `zeldovich-vp` (norm prefixes `di`, `vp`; `--quick` runs `vp` only). Both
+/// formulations: the `zeldovich` MHD gates (x 0.05, v 0.2, ρ 0.25, B_y 0.25, B_x 0.1; the
+/// field is kinematic, so positions, velocities and densities are those of the same
+/// gravity + hydro, and flux freezing is the same physics for both). Vector potential in
+/// addition: mean h|∇·B|/|B| of the difference operator below [`PANCAKE_VP_DIVB_TOL`].
+fn zeldovich_vp_pass(norms: &[(String, f64)], quick: bool) -> bool {
+    let get = |k: String| norms.iter().find(|(n, _)| *n == k).map(|p| p.1);
+    let lim = [("L1_x", 0.05), ("L1_v", 0.2), ("L1_rho", 0.25), ("L1_By", 0.25), ("L1_Bx", 0.1)];
+    let prefixes: &[&str] = if quick { &["vp"] } else { &["di", "vp"] };
+    prefixes.iter().all(|p| lim.iter().all(|(k, l)| get(format!("{p}_{k}")).is_some_and(|v| v.is_finite() && v < *l)))
+        && get("vp_divB_anti_mean".into()).is_some_and(|v| v < PANCAKE_VP_DIVB_TOL)
+}
+
+/// Gate on the vector potential's mean h|∇·B|/|B| (difference operator) in the pancake at
+/// z = 1.5. B = B_ext + ∇×A of an A_z that varies along x only has ∇·B = 0 exactly on the
+/// lattice for the difference operators (the y–z sums of antisymmetric pair terms cancel by
+/// symmetry); what is left comes from the y–z asymmetries of the TreePM forces (relative
+/// errors ~1e-3, `ewald`), which displace the particles within their planes and make ∇·(∇×A)
+/// non-zero at the commutator level of two SPH difference operators. SEE_MEASURED
+pub const PANCAKE_VP_DIVB_TOL: f64 = 1e-2;
 
 fn zeldovich_yaml(n: usize, a_i: f64, a_end: f64, mhd: bool) -> String {
     let eps = 0.04 * 64.0 / n as f64;
@@ -270,6 +348,9 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
     let b0 = microgauss_to_internal(p.b0_microgauss, units) * std::f64::consts::FRAC_1_SQRT_2;
     let b_comoving = a.powf(2.0 - 1.5 * gm);
     let (mut ex, mut ev, mut er, mut et, mut eby, mut ebx) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    // Comoving magnetic energy Σ (m/ρ)|B|² (× 1/2μ0, common) against flux freezing at each
+    // particle's exact density: B = (B₀/√2)(1, δ, 0), volume m/(ρ̄ δ).
+    let (mut emag, mut emag_exact) = (0.0, 0.0);
     let mut prof: [Vec<f64>; 6] = Default::default();
     let mut t_err = Vec::with_capacity(g.len());
     for i in 0..g.len() {
@@ -291,6 +372,8 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
             let b = m.b_over_rho[i] * g.rho[i] * b_comoving;
             eby += (b.y / (b0 * delta) - 1.0).abs();
             ebx += (b.x / b0 - 1.0).abs();
+            emag += g.mass[i] / g.rho[i] * b.norm_squared();
+            emag_exact += g.mass[i] / (rho_bar * delta) * b0 * b0 * (1.0 + delta * delta);
             prof[5].push(b.y / b0);
         }
         let xr = g.x[i].x - 0.5 * l;
@@ -310,6 +393,7 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
     if g.mhd.is_some() {
         norms.push((format!("{prefix}_L1_By"), eby / nf));
         norms.push((format!("{prefix}_L1_Bx"), ebx / nf));
+        norms.push((format!("{prefix}_Emag_rel_dev"), (emag / emag_exact - 1.0).abs()));
     }
     // Exact curves on a fine Lagrangian grid.
     let qs: Vec<f64> = (0..800).map(|j| -0.5 * l + l * (j as f64 + 0.5) / 800.0).collect();
@@ -344,27 +428,69 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-fn zeldovich_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
+/// One pancake run to z = 1.5 (`internal`: overrides after the user's) with its norms
+/// (prefixed `prefix`) appended to the rung; returns the outcome, its norms and the config.
+fn pancake_variant(n: usize, field: pc::PancakeField, prefix: &str, name: &str, internal: &[String], req: &Request, rung: &mut CosmoRung) -> Result<(Outcome, Vec<(String, f64)>, Config), RunError> {
     let a_end = 1.0 / (1.0 + PANCAKE_Z_END);
+    let p = pc::PancakeParams { n, field, a_end, ..Default::default() };
+    let a_i = 1.0 / (1.0 + p.solution.z_i);
+    let scene = pc::zeldovich_pancake(&p).map_err(err)?;
+    let cfg = config(&zeldovich_yaml(n, a_i, a_end, field != pc::PancakeField::None), name, req, internal)?;
+    let o = simulate_scene(&cfg, scene, false, false)?;
+    rung.steps += o.steps;
+    rung.wall += o.wall;
+    let norms = zeldovich_norms(&o, &p, prefix, &mut rung.profiles);
+    let rho_max = o.particles.gas.rho.iter().cloned().fold(0.0, f64::max) / Cosmology::new(pc::eds(a_i, a_end), &p.units, p.solution.gamma).map_err(err)?.critical_density_0();
+    rung.lines.push(format!("{prefix}: {} steps, {:.2} s, rho_max/rho_mean = {rho_max:.3} (analytic 5), h failures {}", o.steps, o.wall, o.h_failures));
+    if field != pc::PancakeField::None {
+        let (mean, max) = div_b_level(&o);
+        rung.lines.push(format!("{prefix}: h|div B|/|B| ({} operator of the run) mean {mean:.2e}, max {max:.2e} at z = {PANCAKE_Z_END}", cfg.schemes.divergence_operator));
+    }
+    rung.norms.extend(norms.iter().cloned());
+    Ok((o, norms, cfg))
+}
+
+fn zeldovich_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
     let mut rung = CosmoRung { n_part: n * n * n, steps: 0, wall: 0.0, norms: vec![], pass: true, note: String::new(), lines: vec![], profiles: vec![] };
     for (prefix, field) in [("hydro", pc::PancakeField::None), ("mhd", pc::PancakeField::Oblique)] {
-        let p = pc::PancakeParams { n, field, a_end, ..Default::default() };
-        let a_i = 1.0 / (1.0 + p.solution.z_i);
-        let scene = pc::zeldovich_pancake(&p).map_err(err)?;
-        let cfg = config(&zeldovich_yaml(n, a_i, a_end, field != pc::PancakeField::None), "zeldovich", req, &[])?;
-        let o = simulate_scene(&cfg, scene, false, false)?;
-        rung.steps += o.steps;
-        rung.wall += o.wall;
-        let norms = zeldovich_norms(&o, &p, prefix, &mut rung.profiles);
-        let rho_max = o.particles.gas.rho.iter().cloned().fold(0.0, f64::max) / Cosmology::new(pc::eds(a_i, a_end), &p.units, p.solution.gamma).map_err(err)?.critical_density_0();
-        rung.lines.push(format!("{prefix}: {} steps, {:.2} s, rho_max/rho_mean = {rho_max:.3} (analytic 5), h failures {}", o.steps, o.wall, o.h_failures));
-        if field != pc::PancakeField::None {
-            let (mean, max) = div_b_level(&o);
-            rung.lines.push(format!("{prefix}: h|div B|/|B| mean {mean:.2e}, max {max:.2e} at z = {PANCAKE_Z_END}"));
-        }
-        rung.norms.extend(norms);
+        pancake_variant(n, field, prefix, "zeldovich", &[], req, &mut rung)?;
     }
     rung.pass = zeldovich_pass(&rung.norms);
+    Ok(rung)
+}
+
+/// `zeldovich-vp`: the MHD pancake with both formulations (`--quick`: the vector potential
+/// only — the direct-induction MHD pancake of the same rung is `zeldovich --quick`).
+fn zeldovich_vp_rung(n: usize, req: &Request, dir: &Path, first: Option<usize>) -> Result<CosmoRung, RunError> {
+    let mut rung = CosmoRung { n_part: n * n * n, steps: 0, wall: 0.0, norms: vec![], pass: true, note: String::new(), lines: vec![], profiles: vec![] };
+    let mut rows = Vec::new();
+    let mut e_kin = Vec::new();
+    for (label, prefix, ov) in FORMULATIONS {
+        if req.quick && label == "DI" {
+            continue;
+        }
+        let (o, mut norms, cfg) = pancake_variant(n, pc::PancakeField::Oblique, prefix, "zeldovich-vp", &formulation_overrides(ov), req, &mut rung)?;
+        let (sym, anti) = div_b_operators(&o, &cfg.schemes.kernel)?;
+        let extra = [(format!("{prefix}_divB_sym_mean"), sym), (format!("{prefix}_divB_anti_mean"), anti)];
+        rung.lines.push(format!(
+            "{prefix}: re-evaluated mean h|div B|/|B|: symmetric {sym:.3e}, difference {anti:.3e}; E_kin {:.6e}, E_therm {:.6e}, E_mag {:.6e} (internal) at z = {PANCAKE_Z_END}",
+            o.last.e_kin, o.last.e_therm, o.last.e_mag
+        ));
+        e_kin.push(o.last.e_kin);
+        rung.norms.extend(extra.iter().cloned());
+        norms.extend(extra);
+        rows.push(VariantCost { variant: label.into(), n_gas: o.particles.gas.len(), steps: o.steps, wall: o.wall, norms });
+    }
+    if let [di, vp] = e_kin[..] {
+        // The field is kinematic (v_A ≈ 10 km/s ≪ the infall): the two formulations must give
+        // the same flow; reported, the x/v/ρ gates of each formulation bound it.
+        let d = (vp / di - 1.0).abs();
+        rung.lines.push(format!("E_kin(VP)/E_kin(DI) - 1 = {:.2e}", vp / di - 1.0));
+        rung.norms.push(("vp_Ekin_rel_diff_DI".into(), d));
+    }
+    record_variants("zeldovich-vp", dir, first, n, &rows, &|k| k.ends_with("_L1_By") || k.ends_with("_L1_Bx") || k.ends_with("_divB_anti_mean"), &mut rung.lines)?;
+    rung.pass = zeldovich_vp_pass(&rung.norms, req.quick);
+    rung.note = if req.quick { "vector potential only (--quick)".into() } else { "direct induction and vector potential".into() };
     Ok(rung)
 }
 
@@ -403,40 +529,125 @@ fn field_deviation(o: &Outcome, b0: f64, a: f64, gamma: f64) -> (f64, f64) {
     (mx, s / g.len().max(1) as f64)
 }
 
-fn expansion_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
+/// Comoving field of the uniform-box runs, µG.
+const EXPANSION_B0_UG: f64 = 1e-6;
+
+/// What one uniform-box run measured.
+struct ExpansionRun {
+    o: Outcome,
+    kernel: String,
+    /// max and mean |a²B_phys − B₀|/B₀ at z = 0.
+    max_dev: f64,
+    mean_dev: f64,
+    /// Final mean and max h|∇·B|/|B| (the run's operator).
+    r0_mean: f64,
+    r0_max: f64,
+    /// |Σ(m/ρ)|a²B_phys|² / Σ(m/ρ)B₀² − 1| at z = 0 (comoving magnetic energy).
+    emag_dev: f64,
+}
+
+/// One uniform-box run z = 63 → 0 on the lattice or the glass (`internal`: overrides after
+/// the user's).
+fn expansion_run(n: usize, glass: bool, name: &str, internal: &[String], req: &Request) -> Result<ExpansionRun, RunError> {
     let c = CosmologyParams::flamingo();
     let (a0, a1) = (1.0 / 64.0, 1.0);
-    let b0_ug = 1e-6;
-    let units = UnitSystem::default();
-    let b0 = microgauss_to_internal(b0_ug, &units);
+    let b0 = microgauss_to_internal(EXPANSION_B0_UG, &UnitSystem::default());
+    let extra = format!("{COSMO_MHD}\nCosmoBox: {{ box_size: 50.0, seed: 42, sigma_8: 1.0e-10, n_s: 0.967, second_order: 0, field: constant, B0: {EXPANSION_B0_UG}, glass: {} }}", u8::from(glass));
+    let yaml = cosmo_box_yaml(n, a0, a1, &extra, &format!("{COSMO_MHD_SCHEMES}, gravity: none"), &c);
+    let cfg = config(&yaml, name, req, internal)?;
+    let scene = crate::run::build_scene(&cfg)?;
+    let o = simulate_scene(&cfg, scene, false, false)?;
+    let gamma = cfg.sph.adiabatic_index;
+    let (max_dev, mean_dev) = field_deviation(&o, b0, a1, gamma);
+    let (r0_mean, r0_max) = div_b_level(&o);
+    let g = &o.particles.gas;
+    let f = a1.powf(2.0 - 1.5 * gamma);
+    let m = g.mhd.as_ref().ok_or_else(|| err("no MHD fields"))?;
+    let (mut e, mut e0) = (0.0, 0.0);
+    for i in 0..g.len() {
+        let v = g.mass[i] / g.rho[i];
+        e += v * (m.b_over_rho[i] * g.rho[i] * f).norm_squared();
+        e0 += v * b0 * b0;
+    }
+    Ok(ExpansionRun { kernel: cfg.schemes.kernel.clone(), o, max_dev, mean_dev, r0_mean, r0_max, emag_dev: (e / e0 - 1.0).abs() })
+}
+
+impl ExpansionRun {
+    fn line(&self, tag: &str) -> String {
+        let o = &self.o;
+        let vmax = o.particles.gas.v_full.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        format!(
+            "{tag}: {} steps, {:.2} s; comoving B max dev {:.2e}, mean {:.2e}; h|divB|/|B| mean {:.2e} -> {:.2e}, max {:.2e} -> {:.2e}; comoving E_mag dev {:.2e}; max v_pec {vmax:.2e} km/s",
+            o.steps, o.wall, self.max_dev, self.mean_dev, o.first.mean_r0, self.r0_mean, o.first.max_r0, self.r0_max, self.emag_dev
+        )
+    }
+    /// ∇·B stays at its initial level: final mean ≤ 2 × initial + 1e-10 (the lattice's is
+    /// round-off, measured 1.7e-12 → 4.5e-12 at 6³; the glass's is the symmetric operator's
+    /// discretisation error of a constant field, 9.71e-3 → 9.71e-3).
+    fn div_b_kept(&self) -> bool {
+        self.r0_mean <= 2.0 * self.o.first.mean_r0 + 1e-10
+    }
+}
+
+fn expansion_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
     let mut rung = CosmoRung { n_part: n * n * n, steps: 0, wall: 0.0, norms: vec![], pass: true, note: String::new(), lines: vec![], profiles: vec![] };
     for (layout, glass) in [("lattice", false), ("glass", true)] {
-        let extra = format!("{COSMO_MHD}\nCosmoBox: {{ box_size: 50.0, seed: 42, sigma_8: 1.0e-10, n_s: 0.967, second_order: 0, field: constant, B0: {b0_ug}, glass: {} }}", u8::from(glass));
-        let yaml = cosmo_box_yaml(n, a0, a1, &extra, &format!("{COSMO_MHD_SCHEMES}, gravity: none"), &c);
-        let cfg = config(&yaml, "expansion", req, &[])?;
-        let scene = crate::run::build_scene(&cfg)?;
-        let o = simulate_scene(&cfg, scene, false, false)?;
-        rung.steps += o.steps;
-        rung.wall += o.wall;
-        let (mx, mean) = field_deviation(&o, b0, a1, cfg.sph.adiabatic_index);
-        let (r0_mean, r0_max) = div_b_level(&o);
-        let vmax = o.particles.gas.v_full.iter().map(|v| v.norm()).fold(0.0, f64::max) / a1;
-        rung.lines.push(format!(
-            "{layout}: {} steps, {:.2} s; comoving B max dev {mx:.2e}, mean {mean:.2e}; h|divB|/|B| mean {:.2e} -> {r0_mean:.2e}, max {:.2e} -> {r0_max:.2e}; max v_pec {vmax:.2e} km/s",
-            o.steps, o.wall, o.first.mean_r0, o.first.max_r0
-        ));
-        rung.norms.push((format!("{layout}_B_max_rel_dev"), mx));
-        rung.norms.push((format!("{layout}_divB_mean_initial"), o.first.mean_r0));
-        rung.norms.push((format!("{layout}_divB_mean_final"), r0_mean));
+        let r = expansion_run(n, glass, "expansion", &[], req)?;
+        rung.steps += r.o.steps;
+        rung.wall += r.o.wall;
+        rung.lines.push(r.line(layout));
+        rung.norms.push((format!("{layout}_B_max_rel_dev"), r.max_dev));
+        rung.norms.push((format!("{layout}_divB_mean_initial"), r.o.first.mean_r0));
+        rung.norms.push((format!("{layout}_divB_mean_final"), r.r0_mean));
         // Lattice: every force and ∇·B vanish by symmetry; the only error is the leapfrog
         // integration of the a^{1/2} growth of SWIFT's internal B_c (measured 2.5e-5 at
-        // Δln a ≤ 0.01, tests/cosmology.rs): bound 1e-4. Glass: issue 4's 1e-3. ∇·B must stay
-        // at its initial level: final mean ≤ 2 × initial + 1e-10 (the lattice's is round-off,
-        // measured 1.7e-12 → 4.5e-12 at 6³; the glass's is the operator's discretisation
-        // error of a constant field, 9.71e-3 → 9.71e-3).
+        // Δln a ≤ 0.01, tests/cosmology.rs): bound 1e-4. Glass: issue 4's 1e-3.
         let lim = if glass { 1e-3 } else { 1e-4 };
-        rung.pass &= mx < lim && r0_mean <= 2.0 * o.first.mean_r0 + 1e-10;
+        rung.pass &= r.max_dev < lim && r.div_b_kept();
     }
+    Ok(rung)
+}
+
+/// Gate of the vector potential's comoving-field deviation on the lattice. Its B = B_ext,c +
+/// ∇×A with B_ext,c = B₀ a^{3γ/2−2} in closed form (`powf`, not integrated) and A = 0 from
+/// the uniform ICs; dA/dτ = v × B_ext + (∇A)ᵀv + a²H(3γ/2 − 2)A stays zero while v = 0, which
+/// the lattice keeps up to round-off of the (symmetric) pressure forces. SEE_MEASURED
+pub const EXPANSION_VP_LATTICE_TOL: f64 = 1e-10;
+
+/// `expansion-vp`: both formulations on both layouts (cheap: 6³ takes seconds per run).
+/// Gates: direct induction as `expansion`; the vector potential [`EXPANSION_VP_LATTICE_TOL`]
+/// on the lattice and issue 4's 1e-3 on the glass (the same physics: comoving B constant),
+/// ∇·B at its initial level for both.
+fn expansion_vp_rung(n: usize, req: &Request, dir: &Path, first: Option<usize>) -> Result<CosmoRung, RunError> {
+    let mut rung = CosmoRung { n_part: n * n * n, steps: 0, wall: 0.0, norms: vec![], pass: true, note: "direct induction and vector potential, lattice and glass".into(), lines: vec![], profiles: vec![] };
+    let mut rows = Vec::new();
+    for (layout, glass) in [("lattice", false), ("glass", true)] {
+        for (label, prefix, ov) in FORMULATIONS {
+            let r = expansion_run(n, glass, "expansion-vp", &formulation_overrides(ov), req)?;
+            let tag = format!("{prefix}_{layout}");
+            rung.steps += r.o.steps;
+            rung.wall += r.o.wall;
+            rung.lines.push(r.line(&tag));
+            let (sym, anti) = div_b_operators(&r.o, &r.kernel)?;
+            rung.lines.push(format!("{tag}: re-evaluated final mean h|div B|/|B|: symmetric {sym:.3e}, difference {anti:.3e}"));
+            let norms = vec![
+                (format!("{tag}_B_max_rel_dev"), r.max_dev),
+                (format!("{tag}_Emag_rel_dev"), r.emag_dev),
+                (format!("{tag}_divB_mean_initial"), r.o.first.mean_r0),
+                (format!("{tag}_divB_mean_final"), r.r0_mean),
+                (format!("{tag}_divB_anti_mean_final"), anti),
+            ];
+            let lim = match (glass, label) {
+                (true, _) => 1e-3,
+                (false, "DI") => 1e-4,
+                (false, _) => EXPANSION_VP_LATTICE_TOL,
+            };
+            rung.pass &= r.max_dev < lim && r.div_b_kept();
+            rung.norms.extend(norms.iter().cloned());
+            rows.push(VariantCost { variant: format!("{label} {layout}"), n_gas: r.o.particles.gas.len(), steps: r.o.steps, wall: r.o.wall, norms });
+        }
+    }
+    record_variants("expansion-vp", dir, first, n, &rows, &|k| k.ends_with("_B_max_rel_dev"), &mut rung.lines)?;
     Ok(rung)
 }
 

@@ -163,19 +163,28 @@ pub fn ladder_checks(name: &str, by_norm: &std::collections::BTreeMap<String, Ve
 // accumulated over the ladder in variants.csv and drawn against each variant's own wall time.
 
 /// One variant's cost (from its own simulations) and its error norms at one rung.
-struct VariantCost {
-    variant: String,
-    n_gas: usize,
-    steps: u64,
-    wall: f64,
-    norms: Vec<(String, f64)>,
+pub(crate) struct VariantCost {
+    pub variant: String,
+    pub n_gas: usize,
+    pub steps: u64,
+    pub wall: f64,
+    pub norms: Vec<(String, f64)>,
 }
 
-/// Appends the rung's variants to `variants.csv` (restarted at the ladder's first rung) and
-/// redraws `error_vs_wall_variants.png` with the norms selected by `plotted` for every variant.
-fn record_variants(name: &str, dir: &Path, req: &Request, res: usize, rows: &[VariantCost], plotted: &dyn Fn(&str) -> bool, warn: &mut Vec<String>) -> Result<(), RunError> {
+/// First rung of the ladder this request runs (`--resolutions` or the problem's default).
+fn first_rung(name: &str, req: &Request) -> Option<usize> {
+    if req.resolutions.is_empty() {
+        ladder(name, req.quick).first().copied()
+    } else {
+        req.resolutions.first().copied()
+    }
+}
+
+/// Appends the rung's variants to `variants.csv` (restarted when `res` is the ladder's first
+/// rung, `first`) and redraws `error_vs_wall_variants.png` with the norms selected by
+/// `plotted` for every variant. Shared with the cosmology `-vp` validators.
+pub(crate) fn record_variants(name: &str, dir: &Path, first: Option<usize>, res: usize, rows: &[VariantCost], plotted: &dyn Fn(&str) -> bool, warn: &mut Vec<String>) -> Result<(), RunError> {
     let path = dir.join("variants.csv");
-    let first = if req.resolutions.is_empty() { ladder(name, req.quick).first().copied() } else { req.resolutions.first().copied() };
     let mut text = if first == Some(res) { String::new() } else { std::fs::read_to_string(&path).unwrap_or_default() };
     if text.is_empty() {
         text.push_str("problem,resolution,variant,n_gas,threads,steps,wall_s,norm,value\n");
@@ -810,7 +819,7 @@ fn alfven_vp_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunErro
     }
     let refs_: Vec<(&str, &Outcome)> = runs.iter().map(|(l, o)| (*l, o)).collect();
     write_histories("alfven-vp", dir, res, &refs_, &mut lines)?;
-    record_variants("alfven-vp", dir, req, res, &rows, &|k| k.starts_with("L1_Bperp"), &mut lines)?;
+    record_variants("alfven-vp", dir, first_rung("alfven-vp", req), res, &rows, &|k| k.starts_with("L1_Bperp"), &mut lines)?;
     Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: vec![], pass, note: "L1 vs exact state after one period, both formulations".into() }, lines))
 }
 
@@ -894,7 +903,7 @@ fn orszag_tang_vp_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, Ru
     }
     let refs_: Vec<(&str, &Outcome)> = hist.iter().map(|(l, o)| (l.as_str(), o)).collect();
     write_histories("orszag-tang-vp", dir, res, &refs_, &mut lines)?;
-    record_variants("orszag-tang-vp", dir, req, res, &rows, &|k| k.starts_with("cut_L1rel_"), &mut lines)?;
+    record_variants("orszag-tang-vp", dir, first_rung("orszag-tang-vp", req), res, &rows, &|k| k.starts_with("cut_L1rel_"), &mut lines)?;
     Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: profiles, pass, note: "both formulations, same ICs".into() }, lines))
 }
 
@@ -997,7 +1006,7 @@ fn current_loop_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunE
     }
     let refs_: Vec<(&str, &Outcome)> = runs.iter().map(|(l, o)| (*l, o)).collect();
     write_histories("current-loop", dir, res, &refs_, &mut lines)?;
-    record_variants("current-loop", dir, req, res, &rows, &|k| k.starts_with("L1rel_B") || k.starts_with("emag_loss"), &mut lines)?;
+    record_variants("current-loop", dir, first_rung("current-loop", req), res, &rows, &|k| k.starts_with("L1rel_B") || k.starts_with("emag_loss"), &mut lines)?;
     Ok(cost.rung(Evaluation { norms, profile: None, extra_profiles: profiles, pass, note: "magnetic-energy decay, both formulations".into() }, lines))
 }
 
@@ -1417,11 +1426,11 @@ fn interface_planes(g: &Gas) -> Vec<usize> {
 /// again here from the particle state) for the particles `sel`, plus the thesis's eq. 4.4
 /// estimates for a density contrast.
 #[derive(Clone, Copy, Default)]
-struct Reeval {
+pub(crate) struct Reeval {
     /// Symmetric (thesis eq. 2.17 with the sign of Price 2012 eq. 80) and anti-symmetric
     /// (eq. 2.18) ∇·B from the actual state.
-    div_sym: f64,
-    div_anti: f64,
+    pub div_sym: f64,
+    pub div_anti: f64,
     /// Thesis eq. 4.4 assumptions (f = 1, h_j = h_i, ρ_j = the nominal ρ_L/ρ_R of j's side):
     /// (∇·B)_i = ρ_i Σ_j m_j [1/ρ_i² + 1/ρ_j²] W'(r, h_i)(B·x_ij)/r = s1/ρ_i + ρ_i s2.
     s1: f64,
@@ -1430,7 +1439,7 @@ struct Reeval {
     div_step: f64,
 }
 
-fn reevaluate<K: Kernel>(g: &Gas, m: &MhdFields, domain: &Domain, sel: &[usize], step: Option<(f64, f64)>) -> Vec<Reeval> {
+pub(crate) fn reevaluate<K: Kernel>(g: &Gas, m: &MhdFields, domain: &Domain, sel: &[usize], step: Option<(f64, f64)>) -> Vec<Reeval> {
     let n = g.len().max(1) as f64;
     let spacing = (domain.size.x * domain.size.y * domain.size.z / n).cbrt();
     let grid = CellGrid::build(*domain, &g.x, spacing, 256);

@@ -11,6 +11,11 @@ fn quick(problem: &str) -> spmhd::validate::Report {
     let tmp = tempfile::tempdir().unwrap();
     // SPMHD_VALIDATE_OUT keeps the outputs (plots, CSV) for inspection.
     let out = std::env::var_os("SPMHD_VALIDATE_OUT").map(std::path::PathBuf::from).unwrap_or_else(|| tmp.path().to_path_buf());
+    quick_in(problem, &out)
+}
+
+fn quick_in(problem: &str, out: &std::path::Path) -> spmhd::validate::Report {
+    let out = out.to_path_buf();
     // SPMHD_VALIDATE_PARAMS: extra `-P` style overrides (`;`-separated), for experiments.
     let params: Vec<String> = std::env::var("SPMHD_VALIDATE_PARAMS").map(|s| s.split(';').filter(|p| !p.is_empty()).map(String::from).collect()).unwrap_or_default();
     let req = Request { problem: problem.into(), resolutions: vec![], quick: true, output: out.clone(), params };
@@ -46,6 +51,52 @@ fn zeldovich_quick() {
 fn expansion_quick() {
     let r = quick("expansion");
     assert!(norm(&r, "lattice_B_max_rel_dev") < norm(&r, "glass_B_max_rel_dev").max(1e-4));
+}
+
+/// Issue 7: the vector-potential MHD pancake (direct induction's is `zeldovich_quick`):
+/// flux freezing through the evolution of A, ∇·B of the difference operator far below the
+/// production scheme's (gates in `validate_cosmo::zeldovich_vp_pass`).
+#[test]
+fn zeldovich_vp_quick() {
+    let r = quick_vp("zeldovich-vp");
+    for k in ["vp_L1_x", "vp_L1_By", "vp_L1_Bx", "vp_Emag_rel_dev", "vp_divB_sym_mean"] {
+        norm(&r, k);
+    }
+    assert!(norm(&r, "vp_divB_anti_mean") < spmhd::validate_cosmo::PANCAKE_VP_DIVB_TOL);
+}
+
+/// Issue 7: the uniform expanding box with both formulations on both layouts.
+#[test]
+fn expansion_vp_quick() {
+    let r = quick_vp("expansion-vp");
+    // The vector potential scales its carried uniform field in closed form: on the lattice it
+    // beats direct induction's leapfrog integration of the Hubble term (2.5e-5).
+    assert!(norm(&r, "vp_lattice_B_max_rel_dev") < spmhd::validate_cosmo::EXPANSION_VP_LATTICE_TOL);
+    assert!(norm(&r, "vp_lattice_B_max_rel_dev") < norm(&r, "di_lattice_B_max_rel_dev"));
+    assert!(norm(&r, "vp_glass_B_max_rel_dev") < 1e-3);
+}
+
+/// The `-vp` gates can fail: runs that stop at a = 0.5 while the validator expects the
+/// comoving field at a = 1 are off by 1 − 0.5^{3γ/2−2} ≈ 0.29 in the internal B_c of both
+/// formulations.
+#[test]
+fn expansion_vp_can_fail() {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request { problem: "expansion-vp".into(), resolutions: vec![6], quick: true, output: tmp.path().to_path_buf(), params: vec!["Cosmology:a_end=0.5".into()] };
+    let report = run(&req).unwrap();
+    println!("{}", report.text);
+    assert!(!report.pass, "a uniform box stopped at a = 0.5 must fail the comoving-field check");
+    assert!(report.norms.iter().any(|n| n.1 == "vp_lattice_B_max_rel_dev" && n.2 > 0.2));
+}
+
+/// As [`quick`], and the side-by-side table `variants.csv` is written.
+fn quick_vp(problem: &str) -> spmhd::validate::Report {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = std::env::var_os("SPMHD_VALIDATE_OUT").map(std::path::PathBuf::from).unwrap_or_else(|| tmp.path().to_path_buf());
+    let r = quick_in(problem, &out);
+    let csv = std::fs::read_to_string(out.join(problem).join("variants.csv")).unwrap_or_else(|e| panic!("{problem}: variants.csv: {e}"));
+    assert!(csv.lines().skip(1).any(|l| l.contains(",VP")), "{problem}: no VP rows in variants.csv");
+    r
 }
 
 #[test]

@@ -61,6 +61,14 @@ pub const PANCAKE_MU: f64 = 1.0;
 /// displaced to x(q, z_i) along x with the Zel'dovich velocities, the caustic plane at
 /// x = L/2. Internal (SWIFT) variables: v = a v_pec, comoving ρ and u_c = a^{3(γ−1)} u_phys,
 /// B_c = a^{3γ/2−2} (a²B_phys). Particle `id − 1` = (i n + j) n + k with q_x from i.
+///
+/// For the vector-potential scheme (`mhd::vector_potential`) the MHD scenes also carry the
+/// comoving potential of B − ⟨B⟩ in `gas.mhd.a_vec`: with the Zel'dovich displacement
+/// ψ(q) = x(q) − q and δ = ρ/ρ̄ = dq/dx = 1/(1 + ψ′), the flux-frozen B_y = B_{0,y} δ has
+/// B_y − B_{0,y} = −∂_x A_z for A_z = B_{0,y} ψ(q) (since −ψ′/(1 + ψ′) = δ − 1), so
+/// **A = a^{3γ/2−2} B_{0,y} ψ(q) ẑ**; ψ is periodic (a sine), and so is A. Its Lagrangian
+/// rate dA_z/dt = B_{0,y} v_x is exactly the v × B_ext term of the scheme's dA/dτ (module docs
+/// there), so the potential keeps describing the flux-frozen field as the pancake collapses.
 pub fn zeldovich_pancake(p: &PancakeParams) -> Result<Scene, String> {
     let z = &p.solution;
     if p.n < 4 {
@@ -85,6 +93,7 @@ pub fn zeldovich_pancake(p: &PancakeParams) -> Result<Scene, String> {
     let mhd = p.field != PancakeField::None;
     let mut gas = Gas::new(total, mhd);
     let mut b = Vec::with_capacity(if mhd { total } else { 0 });
+    let mut a_vec = Vec::with_capacity(if mhd { total } else { 0 });
     let b0 = microgauss_to_internal(p.b0_microgauss, units);
     let b_c_factor = a_i.powf(1.5 * z.gamma - 2.0);
     let k_b = units.boltzmann_k();
@@ -96,6 +105,7 @@ pub fn zeldovich_pancake(p: &PancakeParams) -> Result<Scene, String> {
         let v = a_i * sol.peculiar_velocity(q, z_i, h0);
         let delta = sol.density_contrast(q, z_i);
         let t = sol.temperature(q, z_i);
+        let psi = sol.position(q, z_i) - q;
         let u_c = a_i.powf(3.0 * (z.gamma - 1.0)) * k_b * t / ((z.gamma - 1.0) * PANCAKE_MU * m_h);
         for j in 0..n {
             for k in 0..n {
@@ -111,14 +121,20 @@ pub fn zeldovich_pancake(p: &PancakeParams) -> Result<Scene, String> {
                 gas.u[idx] = u_c;
                 gas.u_full[idx] = u_c;
                 gas.id[idx] = (idx + 1) as u64;
-                match p.field {
-                    PancakeField::None => {}
-                    PancakeField::Perpendicular => b.push(Vec3::new(0.0, b0 * delta, 0.0) * b_c_factor),
-                    PancakeField::Parallel => b.push(Vec3::new(b0, 0.0, 0.0) * b_c_factor),
-                    PancakeField::Oblique => b.push(Vec3::new(b0, b0 * delta, 0.0) * (b_c_factor * std::f64::consts::FRAC_1_SQRT_2)),
-                }
+                // (B, B_{0,y}) of the field variant.
+                let (field, b0y) = match p.field {
+                    PancakeField::None => continue,
+                    PancakeField::Perpendicular => (Vec3::new(0.0, b0 * delta, 0.0), b0),
+                    PancakeField::Parallel => (Vec3::new(b0, 0.0, 0.0), 0.0),
+                    PancakeField::Oblique => (Vec3::new(b0, b0 * delta, 0.0) * std::f64::consts::FRAC_1_SQRT_2, b0 * std::f64::consts::FRAC_1_SQRT_2),
+                };
+                b.push(field * b_c_factor);
+                a_vec.push(Vec3::new(0.0, 0.0, b0y * psi * b_c_factor));
             }
         }
+    }
+    if let Some(m) = gas.mhd.as_mut() {
+        m.a_vec = a_vec;
     }
     Ok(Scene {
         name: format!("zeldovich pancake ({n}^3, {:?} field, z_c = {}, z_i = {})", p.field, z.z_c, z.z_i),
@@ -221,6 +237,25 @@ mod tests {
         for i in 0..g.len() {
             assert!((b[i].y / (b0 * g.rho[i] / 27.754) - 1.0).abs() < 1e-3);
         }
+        // The vector potential: −ΔA_z/Δx between neighbouring particle planes equals
+        // B_y − B_{0,y} = B_{0,y}(δ − 1) at their midpoint up to the central-difference error
+        // of the sine ψ (sinc(kΔq/2) = 0.974 at 8³, and O(δ − 1) ≈ 2 % from Δx ≠ Δq): checked
+        // to 5 % of the largest |B_{0,y}(δ − 1)| (a wrong sign or a missing a^{3γ/2−2} fail).
+        let m = g.mhd.as_ref().unwrap();
+        assert_eq!(m.a_vec.len(), g.len());
+        let n = p.n;
+        let l = s.domain.size.x;
+        let mut worst = (0.0f64, 0.0f64);
+        for i in 0..n - 1 {
+            let (lo, hi) = (i * n * n, (i + 1) * n * n);
+            let dx = g.x[hi].x - g.x[lo].x;
+            let by_minus_mean = -(m.a_vec[hi].z - m.a_vec[lo].z) / dx;
+            let q_mid = -0.5 * l + (i as f64 + 1.0) * (l / n as f64);
+            let want = b0 * (p.solution.density_contrast(q_mid, p.solution.z_i) - 1.0);
+            worst = (worst.0.max((by_minus_mean - want).abs()), worst.1.max(want.abs()));
+            assert!(m.a_vec[lo].x == 0.0 && m.a_vec[lo].y == 0.0);
+        }
+        assert!(worst.1 > 0.0 && worst.0 < 0.05 * worst.1, "{worst:?}");
     }
 
     #[test]
