@@ -280,17 +280,35 @@ fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
     lim.iter().all(|(k, l)| get(k).is_some_and(|v| v.is_finite() && v < *l))
 }
 
-/// Acceptance of `zeldovich-vp` (norm prefixes `di`, `vp`; `--quick` runs `vp` only). Both
-/// formulations: the `zeldovich` MHD gates (x 0.05, v 0.2, ρ 0.25, B_y 0.25, B_x 0.1; the
-/// field is kinematic, so positions, velocities and densities are those of the same
-/// gravity + hydro, and flux freezing is the same physics for both). Vector potential in
-/// addition: mean h|∇·B|/|B| of the difference operator below [`PANCAKE_VP_DIVB_TOL`].
+/// Acceptance of `zeldovich-vp` (norm prefixes `di`, `vp`; `--quick` runs `vp` only).
+///
+/// * Both formulations: the `zeldovich` gates on x (0.05), v (0.2) and ρ (0.25) — the field
+///   is kinematic (measured E_kin(VP)/E_kin(DI) − 1 = −3.9e-5 at 12³, 5.2e-6 at 16³), so
+///   these are the same gravity + hydro.
+/// * Direct induction: the `zeldovich` field gates, B_y 0.25, B_x 0.1.
+/// * Vector potential, B_x < 0.01: B_x = B_ext,x + ∂_y A_z − ∂_z A_y is B_ext,x up to the
+///   in-plane asymmetries of the TreePM forces (measured 1.0e-4 at 12³, 3.0e-5 at 16³,
+///   against 7.3e-2 / 6.4e-2 for direct induction, whose B_x drifts with the symmetric
+///   operator's ∇·B error through the Dedner cleaning).
+/// * Vector potential, B_y < 0.5 (not direct induction's 0.25): B_y = B_ext,y − ∂_x A_z is an
+///   SPH derivative of A_z = (B₀/√2)ψ, and the difference-form gradient (1/ρ_i) Σ m_j (…)∇W
+///   weights the compressed neighbours by ρ_j/ρ_i across a layer that the kernel (2.4
+///   spacings, a quarter of the box in x at 16³ in the rarefied part) does not resolve: it
+///   spreads the flux of the sheet over its flanks (B_y 3.1 vs 2.0 at x − L/2 = 3 Mpc at 16³)
+///   while direct induction's B_y/ρ stays put and inherits only the density-summation error.
+///   Measured 0.345 (12³) → 0.260 (16³), first order (DI 0.125 → 0.088); the gate is the
+///   quick rung's value with 1.45× margin (the `zeldovich` convention), a regression limit.
+/// * Vector potential: mean h|∇·B|/|B| of the difference operator below
+///   [`PANCAKE_VP_DIVB_TOL`].
 fn zeldovich_vp_pass(norms: &[(String, f64)], quick: bool) -> bool {
     let get = |k: String| norms.iter().find(|(n, _)| *n == k).map(|p| p.1);
-    let lim = [("L1_x", 0.05), ("L1_v", 0.2), ("L1_rho", 0.25), ("L1_By", 0.25), ("L1_Bx", 0.1)];
+    let below = |k: String, l: f64| get(k).is_some_and(|v| v.is_finite() && v < l);
+    let flow = [("L1_x", 0.05), ("L1_v", 0.2), ("L1_rho", 0.25)];
+    let field: &[(&str, &str, f64)] = &[("di", "L1_By", 0.25), ("di", "L1_Bx", 0.1), ("vp", "L1_By", 0.5), ("vp", "L1_Bx", 0.01)];
     let prefixes: &[&str] = if quick { &["vp"] } else { &["di", "vp"] };
-    prefixes.iter().all(|p| lim.iter().all(|(k, l)| get(format!("{p}_{k}")).is_some_and(|v| v.is_finite() && v < *l)))
-        && get("vp_divB_anti_mean".into()).is_some_and(|v| v < PANCAKE_VP_DIVB_TOL)
+    prefixes.iter().all(|p| flow.iter().all(|(k, l)| below(format!("{p}_{k}"), *l)))
+        && field.iter().filter(|f| prefixes.contains(&f.0)).all(|(p, k, l)| below(format!("{p}_{k}"), *l))
+        && below("vp_divB_anti_mean".into(), PANCAKE_VP_DIVB_TOL)
 }
 
 /// Gate on the vector potential's mean h|∇·B|/|B| (difference operator) in the pancake at
@@ -298,8 +316,11 @@ fn zeldovich_vp_pass(norms: &[(String, f64)], quick: bool) -> bool {
 /// lattice for the difference operators (the y–z sums of antisymmetric pair terms cancel by
 /// symmetry); what is left comes from the y–z asymmetries of the TreePM forces (relative
 /// errors ~1e-3, `ewald`), which displace the particles within their planes and make ∇·(∇×A)
-/// non-zero at the commutator level of two SPH difference operators. SEE_MEASURED
-pub const PANCAKE_VP_DIVB_TOL: f64 = 1e-2;
+/// non-zero at the commutator level of two SPH difference operators. Measured 2.2e-5 (12³)
+/// and 1.1e-5 (16³); direct induction's B has 3.4e-2 with the same operator (and 0.11 / 0.09
+/// with the symmetric one it runs with). The gate 1e-3 has 45× margin and fails for any
+/// B that is not a curl at the level of direct induction's.
+pub const PANCAKE_VP_DIVB_TOL: f64 = 1e-3;
 
 fn zeldovich_yaml(n: usize, a_i: f64, a_end: f64, mhd: bool) -> String {
     let eps = 0.04 * 64.0 / n as f64;
@@ -351,6 +372,11 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
     // Comoving magnetic energy Σ (m/ρ)|B|² (× 1/2μ0, common) against flux freezing at each
     // particle's exact density: B = (B₀/√2)(1, δ, 0), volume m/(ρ̄ δ).
     let (mut emag, mut emag_exact) = (0.0, 0.0);
+    // Vector potential (a_vec holds predicted and full A, 2N entries): comoving A_z against
+    // the exact A_z = (B₀/√2) ψ(q) of the flux-frozen field (problems::zeldovich_pancake),
+    // which separates the evolution of A (v × B_ext, Hubble term) from the SPH curl.
+    let vp = g.mhd.as_ref().is_some_and(|m| m.a_vec.len() == 2 * g.len());
+    let (mut ea, mut a_norm) = (0.0, 0.0);
     let mut prof: [Vec<f64>; 6] = Default::default();
     let mut t_err = Vec::with_capacity(g.len());
     for i in 0..g.len() {
@@ -373,6 +399,11 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
             eby += (b.y / (b0 * delta) - 1.0).abs();
             ebx += (b.x / b0 - 1.0).abs();
             emag += g.mass[i] / g.rho[i] * b.norm_squared();
+            if vp {
+                let a_exact = b0 * (sol.position(q, z) - q);
+                ea += (m.a_vec[i].z * b_comoving - a_exact).abs();
+                a_norm += a_exact.abs();
+            }
             emag_exact += g.mass[i] / (rho_bar * delta) * b0 * b0 * (1.0 + delta * delta);
             prof[5].push(b.y / b0);
         }
@@ -394,6 +425,9 @@ fn zeldovich_norms(o: &Outcome, p: &pc::PancakeParams, prefix: &str, profiles: &
         norms.push((format!("{prefix}_L1_By"), eby / nf));
         norms.push((format!("{prefix}_L1_Bx"), ebx / nf));
         norms.push((format!("{prefix}_Emag_rel_dev"), (emag / emag_exact - 1.0).abs()));
+        if vp {
+            norms.push((format!("{prefix}_L1rel_Az"), ea / a_norm));
+        }
     }
     // Exact curves on a fine Lagrangian grid.
     let qs: Vec<f64> = (0..800).map(|j| -0.5 * l + l * (j as f64 + 0.5) / 800.0).collect();
@@ -611,7 +645,9 @@ fn expansion_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
 /// Gate of the vector potential's comoving-field deviation on the lattice. Its B = B_ext,c +
 /// ∇×A with B_ext,c = B₀ a^{3γ/2−2} in closed form (`powf`, not integrated) and A = 0 from
 /// the uniform ICs; dA/dτ = v × B_ext + (∇A)ᵀv + a²H(3γ/2 − 2)A stays zero while v = 0, which
-/// the lattice keeps up to round-off of the (symmetric) pressure forces. SEE_MEASURED
+/// the lattice keeps up to round-off of the (symmetric) pressure forces. Measured 4.2e-12 at
+/// 6³ (the round-off velocities' A); the gate 1e-10 keeps 24× margin and is 2.5e5 below
+/// direct induction's leapfrog error of the Hubble term (2.5e-5).
 pub const EXPANSION_VP_LATTICE_TOL: f64 = 1e-10;
 
 /// `expansion-vp`: both formulations on both layouts (cheap: 6³ takes seconds per run).

@@ -59,7 +59,7 @@ fn expansion_quick() {
 #[test]
 fn zeldovich_vp_quick() {
     let r = quick_vp("zeldovich-vp");
-    for k in ["vp_L1_x", "vp_L1_By", "vp_L1_Bx", "vp_Emag_rel_dev", "vp_divB_sym_mean"] {
+    for k in ["vp_L1_x", "vp_L1_By", "vp_L1_Bx", "vp_Emag_rel_dev", "vp_divB_sym_mean", "vp_L1rel_Az"] {
         norm(&r, k);
     }
     assert!(norm(&r, "vp_divB_anti_mean") < spmhd::validate_cosmo::PANCAKE_VP_DIVB_TOL);
