@@ -646,8 +646,9 @@ fn expansion_rung(n: usize, req: &Request) -> Result<CosmoRung, RunError> {
 /// ∇×A with B_ext,c = B₀ a^{3γ/2−2} in closed form (`powf`, not integrated) and A = 0 from
 /// the uniform ICs; dA/dτ = v × B_ext + (∇A)ᵀv + a²H(3γ/2 − 2)A stays zero while v = 0, which
 /// the lattice keeps up to round-off of the (symmetric) pressure forces. Measured 4.2e-12 at
-/// 6³ (the round-off velocities' A); the gate 1e-10 keeps 24× margin and is 2.5e5 below
-/// direct induction's leapfrog error of the Hubble term (2.5e-5).
+/// 6³ and 8.0e-12 at 8³ (the A of the round-off velocities, |v_pec| ≤ 1.5e-10 km/s); the gate
+/// 1e-10 keeps 12–24× margin and is 2.5e5 below direct induction's leapfrog error of the
+/// Hubble term (2.5e-5).
 pub const EXPANSION_VP_LATTICE_TOL: f64 = 1e-10;
 
 /// `expansion-vp`: both formulations on both layouts (cheap: 6³ takes seconds per run).
