@@ -288,8 +288,9 @@ fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
 /// * Direct induction: the `zeldovich` field gates, B_y 0.25, B_x 0.1.
 /// * Vector potential, B_x < 0.01: B_x = B_ext,x + ∂_y A_z − ∂_z A_y is B_ext,x up to the
 ///   in-plane asymmetries of the TreePM forces (measured 1.0e-4 at 12³, 3.0e-5 at 16³,
-///   against 7.3e-2 / 6.4e-2 for direct induction, whose B_x drifts with the symmetric
-///   operator's ∇·B error through the Dedner cleaning).
+///   against 7.3e-2 / 6.4e-2 for direct induction, whose B_x/ρ responds to the mismatch of
+///   the SPH induction's ∂_x v_x with the summation density and to the Dedner cleaning of
+///   the symmetric operator's spurious ∇·B — not separated here).
 /// * Vector potential, B_y < 0.5 (not direct induction's 0.25): B_y = B_ext,y − ∂_x A_z is an
 ///   SPH derivative of A_z = (B₀/√2)ψ, and the difference-form gradient (1/ρ_i) Σ m_j (…)∇W
 ///   weights the compressed neighbours by ρ_j/ρ_i across a layer that the kernel (2.4
