@@ -1,5 +1,6 @@
-//! The quick rungs of the cosmology and gravity validation problems of issue 4
-//! (`spmhd validate PROBLEM --quick`) pass their acceptance criteria; error norms and timings
+//! The quick rungs of the cosmology and gravity validation problems of issue 4, and of their
+//! issue-7 vector-potential variants `zeldovich-vp`/`expansion-vp` (`spmhd validate PROBLEM
+//! --quick`), pass their acceptance criteria; error norms and timings
 //! are printed (`cargo test --release --test validation_cosmo -- --nocapture`). The
 //! acceptance thresholds and their justification are in `src/validate_cosmo.rs`; the full
 //! ladders (`spmhd validate PROBLEM`) and their figures are in docs/validation.md.
