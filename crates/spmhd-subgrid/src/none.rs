@@ -2,15 +2,18 @@
 
 use spmhd_core::traits::{Cooling, EntropyFloor, Feedback, GasState, StarFormation, StarState};
 
-/// No radiative cooling: `cool` returns the energy unchanged.
+/// No radiative cooling: `cool` returns the adiabatic update u + Δt du/dt_hydro (never below
+/// the entropy floor), as the [`Cooling::cool`] contract asks. The engine calls it only when an
+/// entropy floor is active (`cooling: none` with `entropy_floor: eagle`); returning u unchanged
+/// there would cancel the hydrodynamical (adiabatic and viscous) heating of every particle.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct NoCooling;
 impl Cooling for NoCooling {
     fn name(&self) -> &'static str {
         "none"
     }
-    fn cool(&self, state: &GasState, _dt: f64) -> f64 {
-        state.u
+    fn cool(&self, state: &GasState, dt: f64) -> f64 {
+        (state.u + state.du_dt_hydro * dt).max(state.u_floor)
     }
     fn du_dt(&self, _state: &GasState) -> f64 {
         0.0
@@ -103,5 +106,18 @@ spmhd_core::inventory::submit! {
         summary: "no stellar feedback",
         section: None,
         factory: spmhd_core::registry::Factory::Feedback(|_| Ok(Box::new(NoFeedback))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cool` keeps the hydro change (the engine subtracts it to get du/dt_cool = 0) and the floor.
+    #[test]
+    fn no_cooling_is_the_adiabatic_update() {
+        let s = GasState { u: 2.0, du_dt_hydro: 0.5, u_floor: 0.0, ..Default::default() };
+        assert_eq!(NoCooling.cool(&s, 2.0), 3.0);
+        assert_eq!(NoCooling.cool(&GasState { u_floor: 4.0, ..s }, 2.0), 4.0);
     }
 }

@@ -1,0 +1,182 @@
+//! EAGLE stochastic thermal SNII feedback through the engine (issue 6): feedback events in a
+//! cold dense medium stay stable and the energy is accounted for.
+//!
+//! The real `spmhd_subgrid` EAGLE thermal feedback (Dalla Vecchia & Schaye 2012, hereafter
+//! DS12; Schaye et al. 2015 §4.5) with the EAGLE parameters (defaults: ΔT = 10^{7.5} K,
+//! E_SN = 10⁵¹ erg, f_E between 0.3 and 3, SNII delay 30 Myr): each star releases
+//! E = f_E E_SN N_SN m_*/M⊙ when its age crosses the delay, as stochastic heating of its gas
+//! neighbours by Δu = k_B ΔT/((γ−1) μ_ion m_p) with probability E/(Δu Σ m_ngb) (DS12 eqs. 7–8).
+//!
+//! Set-up: 16³ gas particles of 1.9e6 M⊙ (EAGLE's resolution) at n_H = 30 cm⁻³ and
+//! T = 100 K in a periodic 2 kpc box, Z = 0.014, no entropy floor (it would lift the cold gas
+//! to 5e4 K), SPHENIX hydro with individual time steps and the limiter (Δbin ≤ 2), no gravity;
+//! 8 star particles of one gas mass each, born 30 Myr − 1 kyr before t = 0, so every SNII
+//! event happens in the first step (~20 heating events at ~25× the gas's sound speed).
+//! Two cases: adiabatic, and with EAGLE cooling (generated tables, z = 0).
+//!
+//! Gates, checked after every step: all positions, velocities, densities and energies finite,
+//! ρ > 0 and u > 0. At the end:
+//! * the heated particles left the cold particles' time bin for much shorter steps (their
+//!   bins drop by ≥ 3, i.e. steps ≥ 8× shorter; the CFL ratio of the two sound speeds is ~500);
+//! * energy: E_end − E_0 = E_feedback − E_radiated (`SubgridTotals`). The SNII-delay mass
+//!   return (~1 % of the stars' mass by 30 Myr, given to neighbours at the stars' zero velocity,
+//!   carrying no energy of its own) changes E by ≲ 1e-6 of E_feedback. What remains is the
+//!   integrator's error on a strong blast with individual steps: a heated particle is woken
+//!   only at the next boundary of the shortest active bin, so its neighbours take one long
+//!   half-kick with the pressure of the hot particle. Measured (see docs/validation.md):
+//!   ~1e-3 of E_feedback; gate 2 % — ten times the measured error, yet far below a
+//!   lost or doubled event (1/20 = 5 % of the budget each), so a wrong Δu, a missing
+//!   event or an unbooked energy term fails it.
+//! * momentum: |Σ m v| ≤ 1e-3 Σ m |v| (symmetric pair forces conserve it exactly on a global
+//!   step; individual steps and the non-synchronised wake-ups break the symmetry at the
+//!   level measured, ~1e-5).
+
+mod eagle_common;
+
+use eagle_common::*;
+use spmhd_core::kernel::CubicSpline;
+use spmhd_core::particles::{Collisionless, Vec3};
+use spmhd_core::traits::Cooling;
+use spmhd_core::units::cgs;
+use spmhd_physics::engine::Engine;
+use spmhd_physics::mhd::NoMhd;
+use spmhd_physics::stats::totals;
+use spmhd_subgrid::feedback::eagle_thermal::{EagleFeedbackParams, EagleThermalFeedback};
+use spmhd_subgrid::none::{NoEntropyFloor, NoStarFormation};
+
+const N_SIDE: usize = 16;
+const BOX: f64 = 2.0;
+const N_H: f64 = 30.0;
+const T_GAS: f64 = 100.0;
+const Z: f64 = 0.014;
+const N_STARS: usize = 8;
+
+struct Outcome {
+    steps: usize,
+    events: u64,
+    e_fb: f64,
+    e_rad: f64,
+    rel_energy_err: f64,
+    rel_momentum: f64,
+    bin_cold: u8,
+    bin_hot_min: u8,
+    n_heated: usize,
+    t_max: f64,
+    wall: f64,
+}
+
+fn run_blast(cooling: Box<dyn Cooling>) -> Outcome {
+    let wall = std::time::Instant::now();
+    let us = units();
+    let u_c = us.velocity * us.velocity;
+    let rho0 = rho_internal(N_H);
+    let mut scene = lattice_box(N_SIDE, BOX, rho0, u_neutral_cgs(T_GAS) / u_c);
+    let m_gas = scene.particles.gas.mass[0];
+    let fbp = EagleFeedbackParams::default();
+    let delay = fbp.snii_wind_delay_gyr * 1e9 * cgs::YEAR / us.time();
+    let birth = -(delay - 1e3 * cgs::YEAR / us.time());
+    let mut st = Collisionless::default();
+    for k in 0..N_STARS {
+        // Quasi-random positions (golden-ratio sequence), away from the lattice sites.
+        let f = |a: f64| ((k as f64 + 0.5) * a).fract() * BOX;
+        let x = Vec3::new(f(0.618_033_988_75), f(0.754_877_666_2), f(0.569_840_290_99));
+        st.push(5_000_000 + k as u64, x, Vec3::zeros(), m_gas, Some((birth, 1.0, rho0, Z, ETA * BOX / N_SIDE as f64)));
+    }
+    scene.particles.stars = st;
+    let fb = EagleThermalFeedback::new(fbp, X_H);
+    let du_event = fb.delta_u / u_c;
+    let t_end = 4e6 * cgs::YEAR / us.time();
+    let m = models(cooling, Box::new(NoEntropyFloor), Box::new(NoStarFormation), Box::new(fb), Z);
+    let mut e = Engine::<CubicSpline, NoMhd>::new(scene, hydro(), integ(t_end, t_end / 16.0, None), NoMhd, &[], &[]).with_subgrid(m);
+    let t0 = totals(&e.state.particles, 1.0);
+    let n = e.state.particles.gas.len();
+    let mut heated: Vec<usize> = Vec::new();
+    let mut bin_cold = 0u8;
+    let mut bin_hot_min = u8::MAX;
+    let mut t_max: f64 = 0.0;
+    let mut steps = 0;
+    loop {
+        let bins_before = e.state.particles.gas.time.bin.clone();
+        let r = e.step().unwrap();
+        steps += 1;
+        let g = &e.state.particles.gas;
+        assert_eq!(g.len(), n);
+        for i in 0..n {
+            let ok = g.x[i].iter().all(|c| c.is_finite()) && g.v_full[i].iter().all(|c| c.is_finite()) && g.rho[i].is_finite() && g.rho[i] > 0.0 && g.u_full[i].is_finite() && g.u_full[i] > 0.0 && g.u[i] > 0.0 && g.u[i].is_finite();
+            assert!(ok, "step {steps}: gas {i} x {:?} v {:?} ρ {} u {} / {}", g.x[i], g.v_full[i], g.rho[i], g.u[i], g.u_full[i]);
+        }
+        if heated.is_empty() && e.state.subgrid.heating_events > 0 {
+            heated = (0..n).filter(|&i| g.u_full[i] > 0.5 * du_event).collect();
+            bin_cold = heated.iter().map(|&i| bins_before[i]).max().unwrap();
+        }
+        for &i in &heated {
+            bin_hot_min = bin_hot_min.min(g.time.bin[i]);
+        }
+        let mu_ion = 4.0 / (8.0 - 5.0 * (1.0 - X_H));
+        t_max = t_max.max(g.u_full.iter().cloned().fold(0.0, f64::max) * u_c * (GAMMA - 1.0) * mu_ion * cgs::PROTON_MASS / cgs::BOLTZMANN_K);
+        if r.finished {
+            break;
+        }
+    }
+    let t1 = totals(&e.state.particles, 1.0);
+    let s = &e.state.subgrid;
+    let gain = t1.e_tot - t0.e_tot;
+    let p_scale: f64 = {
+        let g = &e.state.particles.gas;
+        (0..n).map(|i| g.mass[i] * g.v_full[i].norm()).sum()
+    };
+    assert!(s.mass_returned > 0.0 && (t1.mass / t0.mass - 1.0).abs() < 1e-12, "mass {} → {}", t0.mass, t1.mass);
+    let _ = m_gas;
+    Outcome {
+        steps,
+        events: s.heating_events,
+        e_fb: s.e_feedback,
+        e_rad: s.e_radiated,
+        rel_energy_err: (gain - (s.e_feedback - s.e_radiated)) / s.e_feedback,
+        rel_momentum: (t1.momentum - t0.momentum).norm() / p_scale,
+        bin_cold,
+        bin_hot_min,
+        n_heated: heated.len(),
+        t_max,
+        wall: wall.elapsed().as_secs_f64(),
+    }
+}
+
+fn check(name: &str, o: &Outcome) {
+    eprintln!(
+        "SNII blast ({name}): {} steps, {:.1} s wall, {} threads; {} events on {} particles, E_fb = {:.4e}, E_rad = {:.4e} (internal), (ΔE − (E_fb − E_rad))/E_fb = {:.3e}, |ΔP|/Σm|v| = {:.2e}, bins {} → {}, T_max = {:.3e} K",
+        o.steps,
+        o.wall,
+        rayon::current_num_threads(),
+        o.events,
+        o.n_heated,
+        o.e_fb,
+        o.e_rad,
+        o.rel_energy_err,
+        o.rel_momentum,
+        o.bin_cold,
+        o.bin_hot_min,
+        o.t_max
+    );
+    assert!(o.events >= 5 && o.n_heated >= 5, "{name}: only {} events", o.events);
+    assert!(o.bin_hot_min + 3 <= o.bin_cold, "{name}: heated particles stayed on bin {} (cold bin {})", o.bin_hot_min, o.bin_cold);
+    assert!(o.rel_energy_err.abs() < 0.02, "{name}: energy not accounted: (ΔE − (E_fb − E_rad))/E_fb = {}", o.rel_energy_err);
+    assert!(o.rel_momentum < 1e-3, "{name}: momentum {}", o.rel_momentum);
+}
+
+#[test]
+fn snii_feedback_in_cold_dense_gas_is_stable_and_conserves_energy() {
+    let o = run_blast(Box::new(spmhd_subgrid::none::NoCooling));
+    check("adiabatic", &o);
+    assert_eq!(o.e_rad, 0.0);
+}
+
+#[test]
+fn snii_feedback_with_eagle_cooling_books_the_radiated_energy() {
+    use spmhd_subgrid::cooling::eagle::{EagleCooling, EagleCoolingParams};
+    let c = EagleCooling::from_params(EagleCoolingParams::default(), None, 0.0).expect("generated EAGLE cooling tables");
+    let o = run_blast(Box::new(c));
+    check("EAGLE cooling", &o);
+    // Dense gas heated to 10^7.5 K radiates part of the injected energy within 4 Myr.
+    assert!(o.e_rad > 0.0, "nothing radiated");
+}
