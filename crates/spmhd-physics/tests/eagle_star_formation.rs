@@ -65,8 +65,9 @@ fn ks_specific_rate(p: &EagleStarFormationParams, pressure: f64) -> f64 {
     a * (sigma_g / sigma_unit).powf(p.ks_exponent) / sigma_g
 }
 
-/// EAGLE Jeans floor pressure [dyn cm⁻²] at ρ [g cm⁻³]: P = n_th k T₀/(X_H μ ...) (ρ/ρ_th)^{4/3},
-/// written from the floor's definition (Schaye et al. 2015 §4.3).
+/// EAGLE Jeans floor pressure [dyn cm⁻²] at ρ [g cm⁻³]: P = ρ_th k T₀/(μ m_p) (ρ/ρ_th)^{4/3}
+/// with ρ_th = 0.1 cm⁻³ m_p/X_H, T₀ = 8000 K and the neutral μ, written from the floor's
+/// definition (Schaye et al. 2015 §4.3), not from the model's code.
 fn floor_pressure(rho: f64) -> f64 {
     let rho_th = 0.1 * cgs::PROTON_MASS / X_H;
     (GAMMA - 1.0) * rho_th * u_neutral_cgs(8000.0) * (rho / rho_th).powf(4.0 / 3.0)
