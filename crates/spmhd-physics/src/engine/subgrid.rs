@@ -222,11 +222,15 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     pub(super) fn subgrid_end_of_step(&mut self, active: &[usize]) {
         let Some(s) = self.subgrid.as_ref() else { return };
         let (forms, fb) = (s.forms_stars, s.has_feedback);
+        // The shortest active bin, taken before star formation: converting a particle
+        // swap-removes it, so `active` no longer indexes the gas arrays afterwards.
+        let bins = &self.state.particles.gas.time.bin;
+        let b_min = active.iter().map(|&i| bins[i]).min().unwrap_or(1).max(1);
         if forms {
             self.form_stars(active);
         }
         if fb && self.state.particles.stars.len() > 0 {
-            self.do_feedback(active);
+            self.do_feedback(b_min);
         }
     }
 
@@ -342,7 +346,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
     }
 
-    fn do_feedback(&mut self, active: &[usize]) {
+    /// `b_min`: the shortest bin among the gas particles active at this tick.
+    fn do_feedback(&mut self, b_min: u8) {
         let s = self.subgrid.as_ref().unwrap();
         let a = self.ctx.a;
         let c = s.conv(a, self.hydro.gamma);
@@ -377,7 +382,6 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             return;
         }
         let (grid, _) = self.build_grid();
-        let b_min = active.iter().map(|&i| self.state.particles.gas.time.bin[i]).min().unwrap_or(1).max(1);
         let mut heated: Vec<usize> = Vec::new();
         for (k, e, e_det, dm, dz) in work {
             let stars = &self.state.particles.stars;
