@@ -502,6 +502,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 self.compute_forces(&active, false)?;
             }
             self.compute_gravity(&active, &active_dm, &active_stars)?;
+            self.apply_cooling_closing(&active, ti_next);
             for &i in &active {
                 self.kick_to(i, ti_next);
                 self.reset_predicted(i);

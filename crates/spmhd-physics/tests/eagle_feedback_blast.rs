@@ -17,7 +17,7 @@
 //!
 //! * **Global step** (`dt_max` = 4 Myr/256 = 15.6 kyr, below the hot gas's CFL step of
 //!   ~30 kyr, so every particle stays on one bin — asserted), adiabatic and with EAGLE cooling
-//!   (generated tables, z = 0; ignored, see below): E_end − E_0 = E_feedback − E_radiated (`SubgridTotals`).
+//!   (generated tables, z = 0): E_end − E_0 = E_feedback − E_radiated (`SubgridTotals`).
 //!   The SNII-delay mass return (~1 % of the stars' mass, given to neighbours at the stars' zero
 //!   velocity with the neighbours' own u) changes E by ≲ 1e-6 of E_feedback; what remains is
 //!   the KDK leapfrog's error on the blast, measured 6e-4 (adiabatic): gate 1 %, well below one
@@ -31,7 +31,8 @@
 //!   +125 % of E_feedback (docs/validation.md: the heated particles keep the cold gas's step
 //!   to its end, and a limiter wake-up keeps the old half-kick and undoes it later with the new
 //!   forces; a known engine issue, not fixed here).
-//! * The EAGLE-cooling case is `#[ignore]`d: it exposes an engine bug (see its comment).
+//! * The EAGLE-cooling case exposed an engine bug (closing half-kick with a stale cooling rate),
+//!   fixed in `engine/subgrid.rs::apply_cooling_closing` (see its comment).
 
 mod eagle_common;
 
@@ -184,14 +185,14 @@ fn snii_feedback_in_cold_dense_gas_conserves_energy_on_a_global_step() {
     assert_eq!(o.e_rad, 0.0);
 }
 
-/// Fails (hence ignored): in the cold, UV-photoheated gas around the blasts the closing
-/// half-kick of a step combines the *new* hydro du/dt (the force loop runs first) with the
-/// *old* `du_dt_cool`, which was solved to offset the old hydro du/dt; when the two differ
-/// (here 6.8e7 → 3.9e4 internal units while du_dt_cool = −7.9e7) the kick drives u_full
-/// below zero and it is clamped to 0 (step 5; the predicted u then is 0 too). SWIFT's kick2
-/// uses the new hydro du/dt alone. Run with `--ignored` once the engine is fixed.
+/// With EAGLE cooling (generated tables, z = 0): the dense gas heated to 10^7.5 K radiates
+/// most of the injected energy within 4 Myr, and E_end − E_0 = E_feedback − E_radiated must hold
+/// to the integrator's 1 % (measured 4.0e-4 of E_feedback with 97 % radiated). This failed before
+/// the engine re-solved the cooling for the closing half-kick with the new hydro du/dt: pairing
+/// the new hydro rate with the cooling rate solved against the old one drove u_full below zero
+/// in the photoheated gas next to the blasts (hydro 6.8e7 → 3.9e4 internal units against
+/// du_dt_cool = −7.9e7), and u was clamped to 0.
 #[test]
-#[ignore = "engine: closing half-kick mixes new hydro du/dt with the old du_dt_cool (u_full clamped to 0); see the doc comment"]
 fn snii_feedback_with_eagle_cooling_books_the_radiated_energy() {
     use spmhd_subgrid::cooling::eagle::{EagleCooling, EagleCoolingParams};
     let c = EagleCooling::from_params(EagleCoolingParams::default(), None, 0.0).expect("generated EAGLE cooling tables");

@@ -9,8 +9,9 @@
 //! 1. **Cooling** (SWIFT `cooling_cool_part`), when a gas particle gets its new step: the model
 //!    solves u_new = u + Δt (du/dt_hydro + Λ(u_new)/ρ) implicitly over the coming step, never
 //!    below the entropy floor; the difference to the hydro change becomes a separate
-//!    `du_dt_cool` that the kicks and drifts add to the hydro du/dt, so both half-kicks of the
-//!    step see it and the change is integrated exactly once.
+//!    `du_dt_cool` that the opening half-kick and the drifts add to the hydro du/dt. At the end
+//!    of the step, after the force loop, it is solved again over the closing half with the new
+//!    hydro du/dt, so each half-kick pairs a hydro rate with the cooling solved against it.
 //! 2. **Star formation** at the end of the step: each active star-forming particle turns into a
 //!    star with probability min(1, ṁ_* Δt/m) (a hashed random number of its ID and the tick,
 //!    as SWIFT does, so runs are reproducible and restarts bit-identical). Its magnetic field is
@@ -159,8 +160,30 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     }
 
     /// Cooling and entropy floor over the coming step of each active particle (bins given):
-    /// sets `du_dt_cool` (SWIFT `cooling_cool_part`).
+    /// sets `du_dt_cool` (SWIFT `cooling_cool_part`) for the opening half-kick and the drift.
     pub(super) fn apply_cooling(&mut self, active: &[usize], bins: &[u8]) {
+        let ti = self.state.ti_current;
+        let intervals: Vec<(u64, u64)> = bins.iter().map(|&b| (ti, ti + (1u64 << b))).collect();
+        self.solve_cooling(active, &intervals);
+    }
+
+    /// Cooling over the closing half of the step that ends now, solved again with the hydro
+    /// du/dt of the force loop just done: the rate found when the step began was balanced
+    /// against the *old* hydro du/dt, and pairing it with the new one in the closing half-kick
+    /// can drive u to zero where the hydro heating changes fast (gas next to a feedback event:
+    /// `tests/eagle_feedback_blast.rs`). Each half of a step thus sees a cooling rate solved
+    /// implicitly with the hydro rate it is kicked with, as SWIFT's cooling task does before
+    /// its closing kick. For a u-independent Λ the result is unchanged.
+    pub(super) fn apply_cooling_closing(&mut self, active: &[usize], ti_end: u64) {
+        let gas = &self.state.particles.gas;
+        let intervals: Vec<(u64, u64)> = active.iter().map(|&i| (gas.time.ti_kick[i], ti_end)).collect();
+        self.solve_cooling(active, &intervals);
+    }
+
+    /// Implicit cooling of each active particle from u_full over its interval of ticks with its
+    /// current hydro du/dt; stores the difference to the hydro change as the rate `du_dt_cool`
+    /// (per unit thermal factor).
+    fn solve_cooling(&mut self, active: &[usize], intervals: &[(u64, u64)]) {
         let Some(s) = self.subgrid.as_ref() else { return };
         if !s.thermal {
             return;
@@ -168,14 +191,15 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let a = self.ctx.a;
         let c = s.conv(a, self.hydro.gamma);
         let tl = self.state.timeline;
-        let ti = self.state.ti_current;
-        let t_now = tl.time(ti);
         let new: Vec<f64> = active
             .par_iter()
-            .zip(bins)
-            .map(|(&i, &b)| {
+            .zip(intervals)
+            .map(|(&i, &(t0, t1))| {
                 let gas = &self.state.particles.gas;
-                let f = self.expansion.factors(t_now, tl.time(ti + (1u64 << b)));
+                if t1 <= t0 {
+                    return 0.0;
+                }
+                let f = self.expansion.factors(tl.time(t0), tl.time(t1));
                 if f.therm <= 0.0 || f.time <= 0.0 {
                     return 0.0;
                 }
