@@ -102,6 +102,10 @@ pub fn plot_vs_time(name: &str, norm: &str) -> bool {
         "thesis-monopole" => norm.ends_with("clean_rel_err_mean"),
         "monopole" => norm.starts_with("mean_R0_end"),
         "density-contrast" | "density-contrast-spacing" => norm.starts_with("symmetric:R_mean_ratio10"),
+        // No exact solution: the error measures are the divergence error (blast, rotor) and
+        // the spurious velocity of a static equilibrium (low β), each against wall time.
+        "mhd-blast" | "rotor" => norm == "mean_R0_max_over_time",
+        "static-low-beta" => norm == "tensile_on:v_rms",
         _ => false,
     }
 }
