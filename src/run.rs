@@ -368,22 +368,19 @@ pub fn subgrid_models(cfg: &Config) -> Result<Option<spmhd_physics::engine::Subg
     }
     let ctx = ModelContext { config: cfg };
     let wrong = |axis: Axis, name: &str| RunError::from(ConfigError::Invalid { key: axis.config_key().into(), reason: format!("`{name}` is not a {} model", axis.trait_name()) });
-    let cooling = match lookup(Axis::Cooling, &s.cooling)?.factory {
-        Factory::Cooling(b) => b(&ctx)?,
-        _ => return Err(wrong(Axis::Cooling, &s.cooling)),
-    };
-    let floor = match lookup(Axis::EntropyFloor, &s.entropy_floor)?.factory {
-        Factory::EntropyFloor(b) => b(&ctx)?,
-        _ => return Err(wrong(Axis::EntropyFloor, &s.entropy_floor)),
-    };
-    let star_formation = match lookup(Axis::StarFormation, &s.star_formation)?.factory {
-        Factory::StarFormation(b) => b(&ctx)?,
-        _ => return Err(wrong(Axis::StarFormation, &s.star_formation)),
-    };
-    let feedback = match lookup(Axis::Feedback, &s.feedback)?.factory {
-        Factory::Feedback(b) => b(&ctx)?,
-        _ => return Err(wrong(Axis::Feedback, &s.feedback)),
-    };
+    // One registry lookup per subgrid axis; the `Axis` and `Factory` variants share names.
+    macro_rules! build {
+        ($axis:ident, $name:expr) => {
+            match lookup(Axis::$axis, $name)?.factory {
+                Factory::$axis(b) => b(&ctx)?,
+                _ => return Err(wrong(Axis::$axis, $name)),
+            }
+        };
+    }
+    let cooling = build!(Cooling, &s.cooling);
+    let floor = build!(EntropyFloor, &s.entropy_floor);
+    let star_formation = build!(StarFormation, &s.star_formation);
+    let feedback = build!(Feedback, &s.feedback);
     let chem: Option<ChemistrySection> = cfg.section("EAGLEChemistry")?;
     let sub: Option<SubgridSection> = cfg.section("Subgrid")?;
     let (z_init, x_h) = match &chem {

@@ -69,6 +69,12 @@ MHD:
   hyperbolic_dedner_divv: 0.5
   parabolic_dedner: 1.0
   resistive_eta: 0.0
+  # Time-step limiters on the relative change of B/rho and psi/c_h per step (SWIFT's FLAMINGO
+  # values; SWIFT has them since Feb 2026, after the thesis). Without them both operators blow
+  # up here with cooling at the thesis mass resolution (docs/validation.md, issue 6 section).
+  maxRelChangeBoverRho: 0.125
+  maxRelChangePsiOverCh: 1.0
+  R_ePsi_to_eB: 0.0078125
 
 InitialConditions:
   problem: cosmo-box

@@ -83,12 +83,8 @@ pub struct SubgridTotals {
 
 /// A uniform deviate in [0, 1) from a 64-bit hash of (seed, a, b, c) (splitmix64 finaliser).
 pub fn hashed_uniform(seed: u64, a: u64, b: u64, c: u64) -> f64 {
-    let mut z = seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.rotate_left(21).wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ c.rotate_left(42).wrapping_mul(0x94D0_49BB_1331_11EB);
-    for _ in 0..2 {
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-    }
+    let z = seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.rotate_left(21).wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ c.rotate_left(42).wrapping_mul(0x94D0_49BB_1331_11EB);
+    let z = crate::ics::rng::mix64(crate::ics::rng::mix64(z));
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 

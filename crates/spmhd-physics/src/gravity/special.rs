@@ -16,7 +16,7 @@
 use std::f64::consts::PI;
 
 /// 2/√π.
-pub const TWO_OVER_SQRT_PI: f64 = 1.128_379_167_095_512_6;
+pub const TWO_OVER_SQRT_PI: f64 = std::f64::consts::FRAC_2_SQRT_PI;
 
 /// Complementary error function erfc(x) to ~1e-15 relative accuracy for x ≥ 0 (and via
 /// erfc(−x) = 2 − erfc(x) for negative x).
