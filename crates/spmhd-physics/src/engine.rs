@@ -5,8 +5,10 @@
 //! step ends at `ti` ("active"): density, gradient, switches, force, closing half-kick,
 //! new time step, opening half-kick; then wake up inactive neighbours whose step is more
 //! than 2^`max_delta_bin` times longer than an active neighbour's. Kicks always integrate from
-//! the tick the "full" quantities were last kicked to (`ti_kick`), so a step shortened by the
-//! limiter is integrated exactly over its true length.
+//! the tick the "full" quantities were last kicked to (`ti_kick`). A step shortened by the
+//! limiter or by the feedback synchronisation is cut *now* ([`Engine::cut_step`], SWIFT's
+//! `timestep_limiter` / `timestep_sync`): the old half-kick is undone back to the current tick
+//! with the forces it was given with, and the new step starts here.
 
 use crate::expansion::{Expansion, Factors, StaticBox};
 use crate::hydro::{density::density, force::force, gradient::gradient, switches, HydroParams};
@@ -755,9 +757,10 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
     }
 
-    /// Time-step limiter: an inactive particle within the support of an active one whose new
-    /// bin is more than `max_delta_bin` smaller gets its step cut to end at the next boundary
-    /// of the allowed bin (SWIFT `timestep_limiter`, Saitoh & Makino 2009).
+    /// Time-step limiter (Saitoh & Makino 2009; Durier & Dalla Vecchia 2012; SWIFT
+    /// `timestep_limiter`): an inactive particle within the support of an active one whose new
+    /// bin is more than `max_delta_bin` smaller has its step cut now onto the allowed bin
+    /// ([`Self::cut_step`]).
     fn wake_neighbours(&mut self, active: &[usize]) {
         let delta = self.integ.max_delta_bin;
         let (grid, support) = self.build_grid();
@@ -781,18 +784,42 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         wake.sort_unstable();
         let mut count = 0;
         for (j, nb) in wake {
-            let end_now = self.state.ti_end[j];
-            if end_now <= ti {
-                continue;
-            }
-            let len = 1u64 << nb;
-            let new_end = (ti / len + 1) * len;
-            if new_end < end_now {
-                self.state.ti_end[j] = new_end;
-                self.state.particles.gas.time.bin[j] = nb;
+            if self.cut_step(j, nb) {
                 count += 1;
             }
         }
         self.state.wakeups += count;
+    }
+
+    /// Ends the current step of gas particle j early (limiter wake-up, feedback
+    /// synchronisation): its new step starts now on bin ≤ `nb`, at most the largest bin that
+    /// starts at the current tick (SWIFT's `max_active_bin`). As SWIFT's
+    /// `timestep_process_sync_part` and the limiter's wake-up do, the kick of the step being
+    /// cut is undone back to now with the rates (a, du/dt, cooling) that it was given with —
+    /// the particle is then integrated to now as if its step had ended here — and the first
+    /// half-kick of the new step is given with the same rates (no force loop has run for it).
+    /// Only moving the step end, as before, left the half-kick of the old, long step in place,
+    /// and the next activation integrated from the old mid-step (possibly *backwards*, when the
+    /// new end is before it) with the new rates: a spurious kick of (rate_old − rate_new) ×
+    /// (remaining half-step). Returns whether the step was cut (not if it already ends no later
+    /// than the new one would).
+    pub(crate) fn cut_step(&mut self, j: usize, nb: u8) -> bool {
+        let ti = self.state.ti_current;
+        let end_now = self.state.ti_end[j];
+        if end_now <= ti {
+            return false;
+        }
+        let nb = nb.min(TimeLine::max_bin_at(ti)).max(1);
+        let new_end = ti + (1u64 << nb);
+        if new_end >= end_now {
+            return false;
+        }
+        self.kick_to(j, ti);
+        self.state.ti_end[j] = new_end;
+        let gas = &mut self.state.particles.gas;
+        gas.time.bin[j] = nb;
+        gas.time.ti_begin[j] = ti;
+        self.kick_to(j, ti + (1u64 << (nb - 1)));
+        true
     }
 }

@@ -26,11 +26,8 @@
 //! * **Individual steps** (`dt_max` = 4 Myr/16 = 0.25 Myr, the cold gas on that bin): the
 //!   heated particles must leave the cold bin for ≥ 8× shorter steps (bins drop by ≥ 3, the
 //!   time-step synchronisation and CFL), and stay finite and positive; momentum within 1e-2
-//!   of Σ m|v| (measured 1.2e-3: forces between particles on different bins are not applied
-//!   at the same times). The energy balance is printed but **not** gated here: it is off by
-//!   +125 % of E_feedback (docs/validation.md: the heated particles keep the cold gas's step
-//!   to its end, and a limiter wake-up keeps the old half-kick and undoes it later with the new
-//!   forces; a known engine issue, not fixed here).
+//!   of Σ m|v| (measured 5e-4: forces between particles on different bins are not applied
+//!   at the same times), and the energy balance within 6 % of E_feedback (below).
 //! * The EAGLE-cooling case exposed an engine bug (closing half-kick with a stale cooling rate),
 //!   fixed in `engine/subgrid.rs::apply_cooling_closing` (see its comment).
 
@@ -202,10 +199,39 @@ fn snii_feedback_with_eagle_cooling_books_the_radiated_energy() {
     assert!(o.e_rad > 0.0, "nothing radiated");
 }
 
+/// Individual steps (cold gas on dt_max = t_end/16, heated gas 8–16× shorter).
+///
+/// Energy gate 6 % of E_feedback. Before the fix the balance was off by +125 %: the heated
+/// particles kept the cold gas's step (0.25 Myr, ~10 CFL steps of the hot gas) with the cold
+/// state's rates, so at its end their neighbours received a closing half-kick of 0.125 Myr
+/// with the blast's pressure force and no matching P dV loss. Giving the heated gas its own
+/// CFL step from the injection on (SWIFT `timestep_sync`) left −24 %: SPHENIX's artificial
+/// conduction drained the hot particles from their first force loop on while the cold
+/// neighbours, still on the old step with du/dt ≈ 0, booked their side only after the limiter
+/// woke them; the engine now starts the neighbours on the heated particle's step too
+/// (`engine/subgrid.rs::sync_heated`). What remains is the individual-step truncation error of
+/// the fast conduction exchange between particles one or two bins apart: measured +2.4 % here
+/// and +2.2…+5.3 % for dt_max = t_end/2 … t_end/64 (`energy_error_vs_dt_max`), −0.09 % with
+/// `max_delta_bin` = 0 (neighbours on one bin) and +0.2 % with conduction off. 6 % is above every
+/// measured value and far below either failure (+125 %, −24 %); a doubled event (+4 % of the
+/// budget) on top of the measured +2.4 % also fails it. A *lost* event (−4 %) is caught by the
+/// global-step tests' 1 % gate.
 #[test]
 fn snii_feedback_wakes_the_heated_gas_onto_short_steps() {
     let o = run_blast(Box::new(spmhd_subgrid::none::NoCooling), 16.0);
     report("adiabatic, individual steps", &o);
     assert!(o.bin_hot_min + 3 <= o.bin_cold, "heated particles stayed on bin {} (cold bin {})", o.bin_hot_min, o.bin_cold);
     assert!(o.rel_momentum < 1e-2, "momentum {}", o.rel_momentum);
+    assert!(o.rel_energy_err.abs() < 0.06, "energy not accounted with individual steps: (ΔE − (E_fb − E_rad))/E_fb = {}", o.rel_energy_err);
+}
+
+/// The energy error against the cold gas's step (diagnostic, not run by default):
+/// `cargo test --release -p spmhd-physics --test eagle_feedback_blast energy_error_vs_dt_max -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn energy_error_vs_dt_max() {
+    for div in [2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 256.0] {
+        let o = run_blast(Box::new(spmhd_subgrid::none::NoCooling), div);
+        report(&format!("adiabatic, dt_max = t_end/{div}"), &o);
+    }
 }

@@ -20,8 +20,9 @@
 //! 3. **Feedback** at the end of the step for every star: the energy of the age interval since
 //!    the last call, as stochastic heating by Δu (EAGLE: ΔT = 10^7.5 K, Dalla Vecchia & Schaye
 //!    2012) of the neighbours within the star's kernel, each with probability
-//!    E/(Δu Σ m_ngb) (all neighbours get E/Σm if that exceeds 1); heated particles are woken
-//!    onto the shortest active step (SWIFT's time-step synchronisation). Mass and metals
+//!    E/(Δu Σ m_ngb) (all neighbours get E/Σm if that exceeds 1); heated particles and their
+//!    neighbours start a new step now, on the CFL step of the heated gas (SWIFT's time-step
+//!    synchronisation, extended to the neighbours: `sync_heated`). Mass and metals
 //!    returned go to the neighbours kernel-weighted, conserving momentum.
 
 use super::Engine;
@@ -246,15 +247,11 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     pub(super) fn subgrid_end_of_step(&mut self, active: &[usize]) {
         let Some(s) = self.subgrid.as_ref() else { return };
         let (forms, fb) = (s.forms_stars, s.has_feedback);
-        // The shortest active bin, taken before star formation: converting a particle
-        // swap-removes it, so `active` no longer indexes the gas arrays afterwards.
-        let bins = &self.state.particles.gas.time.bin;
-        let b_min = active.iter().map(|&i| bins[i]).min().unwrap_or(1).max(1);
         if forms {
             self.form_stars(active);
         }
         if fb && self.state.particles.stars.len() > 0 {
-            self.do_feedback(b_min);
+            self.do_feedback();
         }
     }
 
@@ -370,8 +367,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
     }
 
-    /// `b_min`: the shortest bin among the gas particles active at this tick.
-    fn do_feedback(&mut self, b_min: u8) {
+    fn do_feedback(&mut self) {
         let s = self.subgrid.as_ref().unwrap();
         let a = self.ctx.a;
         let c = s.conv(a, self.hydro.gamma);
@@ -405,7 +401,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if work.is_empty() {
             return;
         }
-        let (grid, _) = self.build_grid();
+        let (grid, support) = self.build_grid();
         let mut heated: Vec<usize> = Vec::new();
         for (k, e, e_det, dm, dz) in work {
             let stars = &self.state.particles.stars;
@@ -485,20 +481,74 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             self.state.subgrid.e_feedback += injected;
             self.state.subgrid.heating_events += n_events;
         }
-        // Time-step synchronisation of the heated gas: end its step at the next boundary of the
-        // shortest active bin, so its new signal speed gets a step soon (SWIFT timestep_sync).
         heated.sort_unstable();
         heated.dedup();
-        let len = 1u64 << b_min;
-        let new_end = (ti / len + 1) * len;
-        for j in heated {
-            if self.state.ti_end[j] > new_end {
-                self.state.ti_end[j] = new_end;
-                self.state.particles.gas.time.bin[j] = b_min;
-            }
+        for &j in &heated {
             let gas = &mut self.state.particles.gas;
             gas.pressure[j] = self.hydro.pressure(gas.rho[j], gas.u[j]);
             gas.sound_speed[j] = self.hydro.sound_speed(gas.u[j]);
+        }
+        // (A fixed global step, for exact-conservation tests, is never cut.)
+        if self.integ.fixed_dt.is_none() {
+            self.sync_heated(&heated, &grid, &support);
+        }
+    }
+
+    /// Time-step synchronisation after feedback (SWIFT `timestep_sync`, Durier & Dalla Vecchia
+    /// 2012 §2.2): a heated particle's step is cut now ([`Engine::cut_step`]: its old kick is
+    /// undone back to now) and a new one starts on the CFL step of its new sound speed
+    /// (v_sig ≥ 2c), at most the largest bin that starts at this tick, with the cooling
+    /// re-solved for the heated state.
+    ///
+    /// Its gas neighbours (mutual kernel supports) are cut onto the *same* step. The pair
+    /// terms between a heated particle and a cold neighbour — the pressure force and, above
+    /// all, SPHENIX's artificial conduction, which removes ~10 % of the injected energy per
+    /// CFL step of the hot particle — switch on discontinuously at the injection; in the
+    /// density–energy SPH form each side books its half of a pair exchange only with the
+    /// rate of its own last force loop. A neighbour still on the cold gas's long step keeps
+    /// its rate from before the injection (du/dt ≈ 0, a ≈ 0) until its next force loop, while
+    /// the heated particle loses energy at the full rate from its first force loop on: the
+    /// time-step limiter wakes the neighbour only then, and the wake-up ends its step one
+    /// (short) step later, so the exchange of about one hot step is lost from the books
+    /// (measured: −28 % of the injected energy at dt_max = t_end/16, 2e-3 with conduction off).
+    /// Starting both sides together makes the first force loop of the pair common, as on a
+    /// global step. The limiter then relaxes the neighbours' bins as usual.
+    fn sync_heated(&mut self, heated: &[usize], grid: &spmhd_core::neighbours::CellGrid, support: &[f64]) {
+        let Some(s) = self.subgrid.as_ref() else { return };
+        let thermal = s.thermal;
+        let tl = self.state.timeline;
+        let ti = self.state.ti_current;
+        let time = tl.time(ti);
+        let mut sync: Vec<(usize, u8)> = Vec::new();
+        for &j in heated {
+            let gas = &mut self.state.particles.gas;
+            let c = self.hydro.sound_speed(gas.u[j]);
+            gas.v_sig[j] = gas.v_sig[j].max(2.0 * c);
+            let dt_phys = 2.0 * K::GAMMA[2] * self.integ.cfl * self.ctx.a * gas.h[j] / (self.ctx.a_factor_sound_speed * gas.v_sig[j]).max(1e-300);
+            let dt = self.expansion.timeline_step(dt_phys, time).min(self.integ.dt_max);
+            sync.push((j, tl.bin_for(dt).min(gas.time.bin[j]).max(1)));
+        }
+        {
+            let gas = &self.state.particles.gas;
+            let mut ngb: Vec<(usize, u8)> = Vec::new();
+            for &(j, b) in &sync {
+                grid.for_each_mutual(&gas.x, support, &gas.x[j], support[j], |k, _, _| ngb.push((k, b)));
+            }
+            sync.extend(ngb);
+        }
+        // Each particle once, on the shortest step asked for.
+        sync.sort_unstable();
+        sync.dedup_by_key(|e| e.0);
+        for (j, b) in sync {
+            if self.cut_step(j, b) && thermal {
+                // Cooling over the new step (cut_step gave the new half-kick with the old
+                // step's cooling rate: undo it, re-solve, kick again).
+                let b = self.state.particles.gas.time.bin[j];
+                let half = ti + (1u64 << (b - 1));
+                self.kick_to(j, ti);
+                self.apply_cooling(&[j], &[b]);
+                self.kick_to(j, half);
+            }
         }
     }
 
