@@ -510,7 +510,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     /// the heated particle loses energy at the full rate from its first force loop on: the
     /// time-step limiter wakes the neighbour only then, and the wake-up ends its step one
     /// (short) step later, so the exchange of about one hot step is lost from the books
-    /// (measured: −28 % of the injected energy at dt_max = t_end/16, 2e-3 with conduction off).
+    /// (`tests/eagle_feedback_blast.rs` at dt_max = t_end/16: −24 % of the injected energy
+    /// without the neighbours' sync, +2.2e-3 with conduction off; +2.4 % with the sync).
     /// Starting both sides together makes the first force loop of the pair common, as on a
     /// global step. The limiter then relaxes the neighbours' bins as usual.
     fn sync_heated(&mut self, heated: &[usize], grid: &spmhd_core::neighbours::CellGrid, support: &[f64]) {
