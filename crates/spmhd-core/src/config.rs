@@ -216,6 +216,14 @@ pub struct Mhd {
     pub r_epsi_to_eb: Option<f64>,
     #[serde(default = "d_tensile_beta")]
     pub tensile_beta: TensileBeta,
+    /// Vector potential only: replace B = B_ext + ∇×A by its kernel average
+    /// B̄_i = Σ_j m_j W_ij(h_i) B_j / Σ_j m_j W_ij(h_i) before the force loop (SWIFT VPotential's
+    /// `BSmooth`, Stasyszyn & Elstner 2015). Not a SWIFT key (SWIFT always smooths).
+    #[serde(default = "d_true")]
+    pub vp_smooth_b: bool,
+}
+fn d_true() -> bool {
+    true
 }
 
 impl Default for Mhd {
@@ -232,6 +240,7 @@ impl Default for Mhd {
             max_rel_change_psi_over_ch: None,
             r_epsi_to_eb: None,
             tensile_beta: TensileBeta::Rms,
+            vp_smooth_b: true,
         }
     }
 }

@@ -122,6 +122,10 @@ pub struct MhdFields {
     pub f_mag: Vec<Vec3>,
     /// Vector potential (vector-potential formulation only; empty otherwise).
     pub a_vec: Vec<Vec3>,
+    /// Unsmoothed B/ρ of the last gradient loop, read by the B-smoothing pass of the vector
+    /// potential (`MHD:vp_smooth_b`); empty otherwise.
+    #[serde(default)]
+    pub b_raw_over_rho: Vec<Vec3>,
 }
 
 impl MhdFields {
@@ -143,6 +147,7 @@ impl MhdFields {
             sph_grad_err: vec![Vec3::zeros(); n],
             f_mag: vec![Vec3::zeros(); n],
             a_vec: Vec::new(),
+            b_raw_over_rho: Vec::new(),
         }
     }
     /// Removes particle `i` (swap with the last); arrays that are not in use (empty) stay empty.
@@ -150,7 +155,7 @@ impl MhdFields {
         macro_rules! rm {
             ($($f:ident),*) => { $( if !self.$f.is_empty() { self.$f.swap_remove(i); } )* };
         }
-        rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, a_vec);
+        rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, a_vec, b_raw_over_rho);
     }
 
     /// Magnetic flux density B = (B/ρ) ρ of particle i.

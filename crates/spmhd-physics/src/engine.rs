@@ -1,15 +1,16 @@
 //! The time integrator: kick–drift–kick leapfrog on hierarchical power-of-two time bins with
-//! a neighbour time-step limiter, driving the density → gradient → force loops.
+//! a neighbour time-step limiter, driving the density → gradient → (smoothing) → force loops.
 //!
 //! A step at tick `ti` (SWIFT's order): drift every particle to `ti`; for the particles whose
-//! step ends at `ti` ("active"): density, gradient, switches, force, closing half-kick,
-//! new time step, opening half-kick; then wake up inactive neighbours whose step is more
-//! than 2^`max_delta_bin` times longer than an active neighbour's. Kicks always integrate from
-//! the tick the "full" quantities were last kicked to (`ti_kick`), so a step shortened by the
-//! limiter is integrated exactly over its true length.
+//! step ends at `ti` ("active"): density, gradient, switches, smoothing (MHD schemes with
+//! `NEEDS_SMOOTHING` only), force, closing half-kick, new time step, opening half-kick; then
+//! wake up inactive neighbours whose step is more than 2^`max_delta_bin` times longer than an
+//! active neighbour's. Kicks always integrate from the tick the "full" quantities were last
+//! kicked to (`ti_kick`), so a step shortened by the limiter is integrated exactly over its
+//! true length.
 
 use crate::expansion::{Expansion, Factors, StaticBox};
-use crate::hydro::{density::density, force::force, gradient::gradient, switches, HydroParams};
+use crate::hydro::{density::density, force::force, gradient::gradient, smooth::smooth, switches, HydroParams};
 use crate::mhd::{LoopCtx, MhdScheme};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -618,6 +619,19 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 }
             }
             self.state.particles.gas.mhd = mhd;
+        }
+        // Smoothing pass (vector potential's B̄; compiled out unless the scheme has one). The
+        // active set is the one the gradient loop just updated: an inactive neighbour keeps the
+        // B̄ of its own last step, as it keeps the B of its last gradient loop.
+        if M::NEEDS_SMOOTHING && self.scheme.smoothing_on() {
+            if let Some(mut m) = self.state.particles.gas.mhd.take() {
+                let gas = &self.state.particles.gas;
+                let out = smooth::<K, M>(&grid, gas, &m, active, &self.scheme);
+                for (k, &i) in active.iter().enumerate() {
+                    self.scheme.end_smooth(gas, &mut m, i, out[k], &self.ctx);
+                }
+                self.state.particles.gas.mhd = Some(m);
+            }
         }
         // Force.
         {

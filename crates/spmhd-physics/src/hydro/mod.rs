@@ -5,6 +5,7 @@
 pub mod density;
 pub mod force;
 pub mod gradient;
+pub mod smooth;
 pub mod switches;
 
 use spmhd_core::config::Sph;

@@ -234,6 +234,7 @@ where
     const NAME: &'static str = "direct-induction";
     type Grad = DiGrad;
     type Force = DiForce;
+    type Smooth = ();
 
     /// B_c/ρ_c from the scene's field, which is already SWIFT's internal comoving
     /// B_c = a^{3γ/2} B_phys (notes §1.3; `read_ics` and the cosmological IC generator convert

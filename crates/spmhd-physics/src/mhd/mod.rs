@@ -1,7 +1,7 @@
 //! SPMHD: the hook interface, the direct-induction and the vector-potential formulations.
 
 pub mod scheme;
-pub use scheme::{LoopCtx, MhdPair, MhdScheme, NoMhd};
+pub use scheme::{LoopCtx, MhdPair, MhdScheme, NoMhd, SmoothPair};
 
 pub mod dedner;
 pub mod diagnostics;

@@ -3,6 +3,12 @@
 //! The hydro engine is generic over `M: MhdScheme`; every hook is inlined into the density →
 //! gradient → force loops (SWIFT's `IACT_MHD` slots), so a pure-hydro run (`NoMhd`, with
 //! `ACTIVE = false`) compiles the MHD code away entirely and allocates no MHD field.
+//!
+//! A scheme with `NEEDS_SMOOTHING = true` gets one more neighbour pass between the gradient and
+//! the force loop (`smooth_pair`/`end_smooth`, gather over W(r, h_i) including the self pair),
+//! for the active particles, after every `end_gradient` has run (so it reads the gradient
+//! loop's results of all active neighbours). With the default `false` the engine does not run
+//! the pass at all (a compile-time branch; direct induction and pure hydro pay nothing).
 
 use spmhd_core::particles::{Gas, MhdFields, Vec3};
 use spmhd_core::traits::PairTerms;
@@ -46,6 +52,16 @@ pub struct MhdPair {
     pub w_i: f64,
 }
 
+/// One neighbour pair of the smoothing pass (gather over H_i = γ_K h_i, self pair included).
+#[derive(Copy, Clone, Debug)]
+pub struct SmoothPair {
+    pub i: usize,
+    pub j: usize,
+    pub m_j: f64,
+    /// W(r_ij, h_i) (W(0, h_i) for the self pair j = i).
+    pub w_i: f64,
+}
+
 /// An MHD formulation (direct induction, vector potential) and its lifecycle hooks.
 ///
 /// Loops are gather-type: particle i accumulates the contributions of all its neighbours j
@@ -55,8 +71,13 @@ pub trait MhdScheme: Copy + Send + Sync + 'static {
     /// `false` for pure hydro: the engine skips every MHD hook and allocates no MHD field.
     const ACTIVE: bool;
     const NAME: &'static str;
+    /// The scheme has a smoothing pass between the gradient and the force loop (see the module
+    /// docs); `false` compiles it away.
+    const NEEDS_SMOOTHING: bool = false;
     type Grad: Default + Copy + Send;
     type Force: Default + Copy + Send;
+    /// Smoothing-pass accumulator (`()` for schemes without the pass).
+    type Smooth: Default + Copy + Send;
 
     /// Called once after the first density loop: turn the scene's comoving B_c (= a^{3γ/2}
     /// B_phys) into the evolved variables (B_c/ρ_c, SWIFT `mhd_convert_quantities`).
@@ -69,6 +90,18 @@ pub trait MhdScheme: Copy + Send + Sync + 'static {
     fn gradient_pair(&self, gas: &Gas, m: &MhdFields, p: &MhdPair, ctx: &LoopCtx, acc: &mut Self::Grad);
     /// Finishes the gradient loop for particle i (self terms, normalisations, switches).
     fn end_gradient(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: Self::Grad, ctx: &LoopCtx);
+
+    /// Run-time switch of the smoothing pass (only consulted when `NEEDS_SMOOTHING`).
+    #[inline(always)]
+    fn smoothing_on(&self) -> bool {
+        Self::NEEDS_SMOOTHING
+    }
+    /// Smoothing-pass contribution of neighbour j (or of i itself) to particle i.
+    #[inline(always)]
+    fn smooth_pair(&self, _gas: &Gas, _m: &MhdFields, _p: &SmoothPair, _acc: &mut Self::Smooth) {}
+    /// Finishes the smoothing pass for particle i.
+    #[inline(always)]
+    fn end_smooth(&self, _gas: &Gas, _m: &mut MhdFields, _i: usize, _acc: Self::Smooth, _ctx: &LoopCtx) {}
 
     /// Force-loop contribution of neighbour j to particle i: Maxwell stress, tensile
     /// correction, induction, cleaning, resistivity.
@@ -97,6 +130,7 @@ impl MhdScheme for NoMhd {
     const NAME: &'static str = "none";
     type Grad = ();
     type Force = ();
+    type Smooth = ();
     #[inline(always)]
     fn init_from_b(&self, _: &Gas, _: &mut MhdFields, _: &[Vec3], _: &LoopCtx) {}
     #[inline(always)]

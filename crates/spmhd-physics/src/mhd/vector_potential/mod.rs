@@ -56,7 +56,7 @@
 //!   (A_i − A_j)_k x_ij,l, (∇·A)_i = tr(∇A)_i, −(∇G)_i = (1/ρ_i) Σ_j m_j f_i W'_i/r (G_i − G_j) x_ij,
 //!   the neighbour-RMS β and ⟨1⟩, ⟨∇1⟩ (`NgbStats`); dA/dτ (ideal + gauge) and dG/dτ at its end;
 //! * force loop: the Maxwell stress (thesis eq. 2.24) and the tensile correction (eqs.
-//!   2.36–2.37) on the B of the gradient loop, ∇·B with the `Schemes:divergence_operator`
+//!   2.36–2.37) on the B of the gradient loop (smoothed, B̄ of eq. S below, by default), ∇·B with the `Schemes:divergence_operator`
 //!   (diagnostic: B = ∇×A is solenoidal only to discretisation error, SPH ∇·∇× ≠ 0), ∇×B and
 //!   ∇B (diagnostics, and the Hopkins switch α_AR,i = min(α_max, h‖∇B‖/|B|), used from the
 //!   next force loop on — one step lag, since the gradient loop has no B of its neighbours
@@ -67,23 +67,59 @@
 //!   pair, −½ m_j K_ij |B_i − B_j|²/μ0, as in direct induction (SWIFT VPotential diffuses A
 //!   with its Brookshaw Laplacian, `mhd_iact.h` "DISSIPATION").
 //!
-//! # Storage in `MhdFields` (no new fields: the core struct is shared)
+//! # Storage in `MhdFields` (one field of its own, the rest shared with direct induction)
 //!
 //! `a_vec` holds 2N vectors, predicted A in `[0, N)` and the kicked ("full") A in `[N, 2N)`;
-//! `b_over_rho` holds B/ρ = (B_ext + ∇×A)/ρ from the last gradient loop (so snapshots,
-//! statistics and the signal speed read B as for direct induction); `b_over_rho_full` holds
+//! `b_over_rho` holds B/ρ = (B_ext + ∇×A)/ρ from the last gradient loop, smoothed (B̄/ρ, eq. S)
+//! unless `MHD:vp_smooth_b: false` (so snapshots, statistics and the signal speed read B as
+//! for direct induction); `b_raw_over_rho` holds the unsmoothed (B_ext + ∇×A)/ρ the smoothing
+//! pass reads (empty without smoothing); `b_over_rho_full` holds
 //! B_ext,c/a^{3γ/2−2} (the same for every particle; per particle so that it survives
 //! restarts); `db_over_rho_dt` holds dA/dτ; `psi_over_ch`, `psi_over_ch_full` and
 //! `dpsi_over_ch_dt` hold G, its full value and dG/dτ.
 //!
-//! Left out: SE15's/SWIFT's smoothing of B before the force (B_smooth = Σ m W B/Σ m W, a third
-//! loop the engine does not have), SWIFT's Q0 renormalisation of the tensile term (the shared
-//! direct-induction correction is used instead).
+//! # Smoothing of B before the force (`MHD:vp_smooth_b`, default on)
+//!
+//! As SE15 and SWIFT VPotential (`BSmooth`, normalised by `Q0` = Σ m W, with the self term;
+//! the smoothed field replaces the predicted B at the end of SWIFT's gradient loop), the curl
+//! of the gradient loop is kernel-averaged in an extra neighbour pass before the force
+//! (`MhdScheme::NEEDS_SMOOTHING`, the engine's smoothing pass):
+//!
+//! B̄_i = Σ_j m_j W(r_ij, h_i) B_j / Σ_j m_j W(r_ij, h_i)   (self term j = i included),   (S)
+//!
+//! with B_j = B_ext + (∇×A)_j the unsmoothed field of the gradient loop (kept in
+//! `MhdFields::b_raw_over_rho`, so a B̄ is never smoothed again). The weights m_j W_ij / Σ m W
+//! are dimensionless and the same in comoving and physical variables, so (S) holds for the
+//! comoving B_c as it stands, with no a-factor; B_ext is uniform and the weights sum to one, so
+//! B̄ = B_ext + (∇×A)‾ exactly. On a uniform lattice (S) multiplies a Fourier mode e^{ik·x}
+//! by the lattice symbol S(k) = Σ_y W(|y|) cos(k·y)/Σ_y W(|y|) (sum over the lattice offsets,
+//! y = 0 included), the discrete form of the kernel's Fourier transform Ŵ(k) (`tests.rs`). A
+//! mode resolved by λ/h_c particles per wavelength is damped by 1 − S ≈ k²σ²/2 (σ² the
+//! kernel's second moment per axis): the scheme's B is smoothed twice over (curl, then S)
+//! against direct induction's once.
+//!
+//! B̄ replaces B everywhere after the pass (`b_over_rho` = B̄/ρ): the Maxwell stress (thesis
+//! eq. 2.24) and the tensile correction (eqs. 2.36–2.37; its B_i and ∇·B are both of B̄, so the
+//! correction removes the monopole force of the field the stress is made of), ∇·B, ∇×B, ∇B and
+//! the Hopkins switch, the resistive heating −½ m_j K |B̄_i − B̄_j|²/μ0, the fast magnetosonic
+//! signal speed (from the next step's c_ms on, which is computed before the gradient loop),
+//! statistics and snapshots. It does **not** enter dA/dτ: in the normal gauge the induction is
+//! v × B_ext + (∇A)ᵀv (above), with no B of the particles, and the resistive dA/dτ diffuses A
+//! itself. The neighbour-RMS β of the tensile taper, finished in the gradient loop, uses the
+//! unsmoothed B_i with the neighbours' last B̄_j.
+//!
+//! Individual time steps: the pass runs over the active particles after all their gradient
+//! loops (their B_j are fresh, an inactive neighbour's is that of its last gradient loop), and
+//! an inactive particle keeps the B̄ of its own last step — the same staleness as its B without
+//! smoothing. `MHD:vp_smooth_b: false` skips the pass (B̄ = B).
+//!
+//! Left out: SWIFT's Q0 renormalisation of the tensile term (the shared direct-induction
+//! correction is used instead).
 
 use super::direct_induction::{curl_grad_pair, fast_magnetosonic_speed, magnetic_acceleration, maxwell_stress_pair, MhdParams, NgbStats};
 use super::operators::{div_b_symmetric_over_rho, AntiSymmetric, Symmetric};
 use super::resistivity::{physical_coefficient, resistive_pair, Hopkins2016, Price2018, ResistivityForm};
-use super::scheme::{LoopCtx, MhdPair, MhdScheme};
+use super::scheme::{LoopCtx, MhdPair, MhdScheme, SmoothPair};
 use spmhd_core::config::Mhd;
 use spmhd_core::kernel::Kernel;
 use spmhd_core::particles::{Gas, Mat3, MhdFields, Vec3};
@@ -149,6 +185,8 @@ pub struct VectorPotential {
     /// Wavenumber of a Beltrami initial field (∇×B = kB ⇒ A = B/k), used when the initial
     /// conditions carry no vector potential.
     pub beltrami_k: Option<f64>,
+    /// Smooth B before the force (`MHD:vp_smooth_b`, module docs eq. S).
+    pub smooth_b: bool,
 }
 
 impl VectorPotential {
@@ -166,12 +204,19 @@ impl VectorPotential {
             other => return Err(format!("Schemes:cleaning `{other}` (dedner: Coulomb-gauge driving of the gauge scalar, none: fixed gauge)")),
         };
         let resistivity = VpResistivity::from_name(resistivity).ok_or_else(|| format!("Schemes:resistivity `{resistivity}` (none, price2018 or hopkins2016)"))?;
-        Ok(Self::from_params(params.into(), K::w0_3(1.0), divergence, gauge_driving, resistivity))
+        Ok(Self::from_params(params.into(), K::w0_3(1.0), divergence, gauge_driving, resistivity).with_smoothing(params.vp_smooth_b))
     }
 
-    /// From already converted parameters and h³W(0,h) of the kernel.
+    /// From already converted parameters and h³W(0,h) of the kernel (B smoothing on, the
+    /// `MHD:vp_smooth_b` default).
     pub fn from_params(params: MhdParams, kernel_w0: f64, divergence: VpDivergence, gauge_driving: bool, resistivity: VpResistivity) -> Self {
-        Self { params, kernel_w0, resistivity, divergence, gauge_driving, beltrami_k: None }
+        Self { params, kernel_w0, resistivity, divergence, gauge_driving, beltrami_k: None, smooth_b: true }
+    }
+
+    /// Switches the smoothing of B before the force (module docs eq. S) on or off.
+    pub fn with_smoothing(mut self, on: bool) -> Self {
+        self.smooth_b = on;
+        self
     }
 
     /// Initial A = (B − B_ext)/k for a Beltrami field ∇×B = kB (thesis §3, eq. 3.1), when the
@@ -211,6 +256,13 @@ pub struct VpGrad {
     pub stats: NgbStats,
 }
 
+/// Smoothing-pass accumulator of one particle: Σ m_j W_ij B_j and Σ m_j W_ij (eq. S).
+#[derive(Copy, Clone, Debug, Default)]
+pub struct VpSmooth {
+    pub mwb: Vec3,
+    pub mw: f64,
+}
+
 /// Force-loop accumulator of one particle.
 #[derive(Copy, Clone, Debug, Default)]
 pub struct VpForce {
@@ -228,8 +280,10 @@ pub struct VpForce {
 impl MhdScheme for VectorPotential {
     const ACTIVE: bool = true;
     const NAME: &'static str = "vector-potential";
+    const NEEDS_SMOOTHING: bool = true;
     type Grad = VpGrad;
     type Force = VpForce;
+    type Smooth = VpSmooth;
 
     /// B_ext = Σ V_i B_i / Σ V_i (V = m/ρ after the first density loop); A from, in order:
     /// `a_vec` as supplied (scene or IC `MagneticVectorPotentials`, comoving A_c, describing
@@ -304,12 +358,39 @@ impl MhdScheme for VectorPotential {
         let b_ext = Self::external_field(m, i, ctx);
         let b_i = b_ext + acc.curl_a;
         m.b_over_rho[i] = b_i / gas.rho[i];
+        if self.smooth_b {
+            if m.b_raw_over_rho.len() != gas.len() {
+                // First gradient loop (or a restart without it): B̄ stands in for the inactive.
+                m.b_raw_over_rho = m.b_over_rho.clone();
+            }
+            m.b_raw_over_rho[i] = m.b_over_rho[i];
+        }
         acc.stats.finish(gas, m, i, &b_i, self.kernel_w0, ctx);
         let a2 = ctx.a * ctx.a;
         let v = gas.v[i];
         let hubble = a2 * ctx.hubble * (1.5 * ctx.gamma - 2.0);
         m.db_over_rho_dt[i] = v.cross(&b_ext) + acc.grad_a.transpose() * v + acc.minus_grad_gauge * a2 + m.a_vec[i] * hubble;
         m.dpsi_over_ch_dt[i] = self.gauge_rate(acc.grad_a.trace(), m.psi_over_ch[i], 0.5 * gas.v_sig[i], gas.h[i], ctx);
+    }
+
+    #[inline(always)]
+    fn smoothing_on(&self) -> bool {
+        self.smooth_b
+    }
+
+    /// m_j W_ij B_j of eq. S, with the unsmoothed B_j of the last gradient loop.
+    #[inline(always)]
+    fn smooth_pair(&self, gas: &Gas, m: &MhdFields, p: &SmoothPair, acc: &mut VpSmooth) {
+        let mw = p.m_j * p.w_i;
+        acc.mwb += m.b_raw_over_rho[p.j] * (gas.rho[p.j] * mw);
+        acc.mw += mw;
+    }
+
+    /// B̄_i/ρ_i of eq. S into `b_over_rho`.
+    fn end_smooth(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: VpSmooth, _ctx: &LoopCtx) {
+        if acc.mw > 0.0 {
+            m.b_over_rho[i] = acc.mwb / (acc.mw * gas.rho[i]);
+        }
     }
 
     #[inline(always)]

@@ -282,3 +282,95 @@ fn vector_potential_config_names() {
         assert_eq!((r.krate, r.feature, r.section), ("spmhd-physics", "mhd-vector-potential", Some("MHD")));
     }
 }
+
+/// Lattice symbol of the smoothing pass (module docs eq. S) by direct summation over the BCC
+/// offsets within the support, y = 0 included, independently of the loop code:
+/// S(k) = Σ_y W(|y|) cos(k·y) / Σ_y W(|y|).
+fn smoothing_symbol<K: Kernel>(n: usize, h: f64, k: &Vec3) -> f64 {
+    let a = 1.0 / n as f64;
+    let hh = K::GAMMA[2] * h;
+    let nn = (hh / a).ceil() as i64 + 1;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in -nn..=nn {
+        for j in -nn..=nn {
+            for l in -nn..=nn {
+                let c = Vec3::new(i as f64, j as f64, l as f64) * a;
+                for y in [c, c + Vec3::new(0.5, 0.5, 0.5) * a] {
+                    let w = K::eval3(y.norm(), h).0;
+                    num += w * k.dot(&y).cos();
+                    den += w;
+                }
+            }
+        }
+    }
+    num / den
+}
+
+/// Runs the engine's smoothing pass (`hydro::smooth`) over every particle and `end_smooth`.
+fn smoothing_pass<K: Kernel>(c: &mut Cloud, s: &VectorPotential, ctx: &LoopCtx) {
+    let all: Vec<usize> = (0..c.gas.len()).collect();
+    let out = crate::hydro::smooth::smooth::<K, VectorPotential>(&c.grid, &c.gas, &c.mf, &all, s);
+    for (i, acc) in out.into_iter().enumerate() {
+        s.end_smooth(&c.gas, &mut c.mf, i, acc, ctx);
+    }
+}
+
+/// B smoothing (eq. S): (a) the identity on a uniform field, through the whole gradient →
+/// smoothing path with A = 0 and B = B_ext (the weights sum to one: round-off, gate 1e-14
+/// relative); (b) a sum of Fourier modes is multiplied mode by mode by the lattice symbol S(k)
+/// of an independent direct sum (round-off, gate 1e-12 of the amplitude), and S(k) is the
+/// kernel's Fourier transform Ŵ(k) up to the BCC aliasing (1 − S within 5 % of 1 − Ŵ, the
+/// 1.05 aliasing allowance of the other lattice gates).
+fn smoothing_suite<K: Kernel>(n: usize, eta: f64) {
+    let mut c = bcc::<K>(n, eta, true);
+    let np = c.gas.len();
+    let h = c.gas.h[0];
+    let ctx = LoopCtx::static_box(5.0 / 3.0, 1.0, K::GAMMA[2], 3.0, 0.1);
+    let s = vp(params(), K::w0_3(1.0), true, VpResistivity::None);
+    assert!(s.smooth_b && s.smoothing_on() && <VectorPotential as MhdScheme>::NEEDS_SMOOTHING);
+    let zero = TrigV([Trig::konst(0.0), Trig::konst(0.0), Trig::konst(0.0)]);
+    set_a(&mut c, &zero);
+    for i in 0..np {
+        c.gas.sound_speed[i] = 1.0;
+        c.gas.v_sig[i] = 2.0;
+    }
+    c.gradient_loop::<_, K>(&s, &ctx);
+    assert_eq!(c.mf.b_raw_over_rho.len(), np);
+    smoothing_pass::<K>(&mut c, &s, &ctx);
+    let b_ext = Vec3::from(B_EXT);
+    let e_uni = (0..np).map(|i| (c.b(i) - b_ext).amax()).fold(0.0, f64::max) / b_ext.amax();
+    println!("B smoothing {} BCC {n}³ ({np}): uniform B_ext: max|B̄ − B_ext|/|B_ext| = {e_uni:.1e}", K::NAME);
+    assert!(e_uni < 1e-14, "uniform field not preserved: {e_uni:e}");
+
+    // (b) B = B_ext + 0.4 sin(4πx) ŷ + 0.3 cos(2π(y + z)) x̂ + 0.2 sin(2π(x + y + z)) ẑ.
+    let modes = [(Vec3::new(2.0, 0.0, 0.0) * TWO_PI, 0.4, 1usize, true), (Vec3::new(0.0, 1.0, 1.0) * TWO_PI, 0.3, 0, false), (Vec3::new(1.0, 1.0, 1.0) * TWO_PI, 0.2, 2, true)];
+    let field = |x: &Vec3, damp: &dyn Fn(&Vec3) -> f64| {
+        let mut b = b_ext;
+        for (k, amp, comp, sin) in &modes {
+            let ph = k.dot(x);
+            b[*comp] += amp * damp(k) * if *sin { ph.sin() } else { ph.cos() };
+        }
+        b
+    };
+    for i in 0..np {
+        c.mf.b_raw_over_rho[i] = field(&c.gas.x[i], &|_| 1.0) / c.gas.rho[i];
+    }
+    smoothing_pass::<K>(&mut c, &s, &ctx);
+    let sym = |k: &Vec3| smoothing_symbol::<K>(n, h, k);
+    let e_sym = (0..np).map(|i| (c.b(i) - field(&c.gas.x[i], &sym)).amax()).fold(0.0, f64::max) / 0.4;
+    let wh = w_hat::<K>(h);
+    for (k, _, _, _) in &modes {
+        let (sk, wk) = (sym(k), wh(k.norm()));
+        println!("  |k| = {:.3}: S(k) = {sk:.6} (damping 1 − S = {:.3e}), kernel FT Ŵ = {wk:.6} (1 − Ŵ = {:.3e})", k.norm(), 1.0 - sk, 1.0 - wk);
+        assert!(((1.0 - sk) - (1.0 - wk)).abs() <= 0.05 * (1.0 - wk), "S(k) {sk} vs Ŵ(k) {wk}");
+        assert!(1.0 - sk > 1e-4, "the test modes must be damped measurably");
+    }
+    println!("  modes: max|B̄ − S(k)-damped field|/amplitude = {e_sym:.1e}");
+    assert!(e_sym < 1e-12, "smoothing vs lattice symbol: {e_sym:e}");
+}
+
+#[test]
+fn vector_potential_b_smoothing() {
+    smoothing_suite::<CubicSpline>(16, 1.2 * 2.0 / CubicSpline::GAMMA[2]);
+    smoothing_suite::<QuinticSpline>(12, 1.2);
+}
