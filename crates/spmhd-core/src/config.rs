@@ -752,6 +752,17 @@ InitialConditions: { problem: sod }
     }
 
     #[test]
+    fn vp_smooth_b_default_override_and_typo() {
+        let mhd = "MHD: { monopole_subtraction: 1.0, artificial_diffusion: 1.0, hyperbolic_dedner: 1.0, hyperbolic_dedner_divv: 0.5, parabolic_dedner: 1.0, resistive_eta: 0.0 }\n";
+        let t = format!("{BASE}{mhd}");
+        assert!(Config::from_yaml(&t, "t.yml", &[]).unwrap().mhd.unwrap().vp_smooth_b);
+        let c = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth_b=false".into()]).unwrap();
+        assert!(!c.mhd.unwrap().vp_smooth_b);
+        let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=false".into()]).unwrap_err().to_string();
+        assert!(e.contains("did you mean `vp_smooth_b`"), "{e}");
+    }
+
+    #[test]
     fn unknown_section_and_missing_key() {
         let t = format!("{BASE}\nSPHH: {{ a: 1 }}\n");
         let e = Config::from_yaml(&t, "t.yml", &[]).unwrap_err().to_string();

@@ -276,6 +276,11 @@ fn vector_potential_config_names() {
     assert_eq!((s.divergence, s.gauge_driving, s.resistivity), (VpDivergence::Symmetric, false, VpResistivity::Price2018));
     assert!(VectorPotential::new::<QuinticSpline>(&p, "anti-symmetric", "dedner", "ohm").unwrap_err().contains("hopkins2016"));
     assert!(VectorPotential::new::<QuinticSpline>(&p, "wrong", "dedner", "none").is_err());
+    // `MHD:vp_smooth_b`: on by default (SWIFT), off on request (parsing: `config.rs` tests).
+    assert!(s.smooth_b && s.smoothing_on());
+    let off = Mhd { vp_smooth_b: false, ..Mhd::default() };
+    let s = VectorPotential::new::<QuinticSpline>(&off, "symmetric", "none", "none").unwrap();
+    assert!(!s.smooth_b && !s.smoothing_on());
     #[cfg(feature = "mhd-vector-potential")]
     {
         let r = spmhd_core::registry::lookup(spmhd_core::registry::Axis::MhdScheme, "vector-potential").unwrap();
