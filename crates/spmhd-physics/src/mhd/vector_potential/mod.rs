@@ -113,6 +113,13 @@
 //! an inactive particle keeps the B̄ of its own last step — the same staleness as its B without
 //! smoothing. `MHD:vp_smooth_b: false` skips the pass (B̄ = B).
 //!
+//! Measured (docs/validation-vp.md, same ICs, smoothing on vs off): it costs one more gather
+//! loop (+18 % CPU on the 12³ TreePM pancake) and, on every test run, it makes B less
+//! accurate, not more — Alfvén wave res 8 L1(B⊥) 6.49e-2 vs 4.80e-2; Zel'dovich pancake
+//! L1(B_y) 0.446/0.382 vs 0.345/0.260 at 12³/16³ (there the flow is kinematic, so the
+//! difference is the second kernel average of the reported field). It is on by default
+//! because SWIFT always smooths.
+//!
 //! Left out: SWIFT's Q0 renormalisation of the tensile term (the shared direct-induction
 //! correction is used instead).
 
