@@ -291,24 +291,24 @@ fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
 ///   against 7.3e-2 / 6.4e-2 for direct induction, whose B_x/ρ responds to the mismatch of
 ///   the SPH induction's ∂_x v_x with the summation density and to the Dedner cleaning of
 ///   the symmetric operator's spurious ∇·B — not separated here).
-/// * Vector potential, B_y < 0.65 (not direct induction's 0.25): B_y = B_ext,y − ∂_x A_z is an
+/// * Vector potential, B_y < 0.5 (not direct induction's 0.25): B_y = B_ext,y − ∂_x A_z is an
 ///   SPH derivative of A_z = (B₀/√2)ψ, and the difference-form gradient (1/ρ_i) Σ m_j (…)∇W
 ///   weights the compressed neighbours by ρ_j/ρ_i across a layer that the kernel (2.4
 ///   spacings, a quarter of the box in x at 16³ in the rarefied part) does not resolve: it
 ///   spreads the flux of the sheet over its flanks (B_y 3.1 vs 2.0 at x − L/2 = 3 Mpc at 16³)
 ///   while direct induction's B_y/ρ stays put and inherits only the density-summation error.
-///   Measured 0.345 (12³) → 0.260 (16³), first order (DI 0.125 → 0.088), with the unsmoothed
-///   curl (`MHD:vp_smooth_b: false`); the default smoothing of B before the force (B̄, a second
-///   kernel average of the same profile, reported in place of B) raises it to 0.446 → 0.382.
-///   The gate is the quick rung's default value with 1.45× margin (the `zeldovich`
-///   convention), a regression limit.
+///   Measured 0.345 (12³) → 0.260 (16³), first order (DI 0.125 → 0.088); the gate is the
+///   quick rung's value with 1.45× margin (the `zeldovich` convention), a regression limit.
+///   With `MHD:vp_smooth_b: true` (B̄, a second kernel average of the same profile, reported
+///   in place of B) it is 0.446 → 0.382, inside this gate by 1.12× only
+///   (`tests/validation_cosmo.rs::zeldovich_vp_smoothed_quick` runs it).
 /// * Vector potential: mean h|∇·B|/|B| of the difference operator below
 ///   [`PANCAKE_VP_DIVB_TOL`].
 fn zeldovich_vp_pass(norms: &[(String, f64)], quick: bool) -> bool {
     let get = |k: String| norms.iter().find(|(n, _)| *n == k).map(|p| p.1);
     let below = |k: String, l: f64| get(k).is_some_and(|v| v.is_finite() && v < l);
     let flow = [("L1_x", 0.05), ("L1_v", 0.2), ("L1_rho", 0.25)];
-    let field: &[(&str, &str, f64)] = &[("di", "L1_By", 0.25), ("di", "L1_Bx", 0.1), ("vp", "L1_By", 0.65), ("vp", "L1_Bx", 0.01)];
+    let field: &[(&str, &str, f64)] = &[("di", "L1_By", 0.25), ("di", "L1_Bx", 0.1), ("vp", "L1_By", 0.5), ("vp", "L1_Bx", 0.01)];
     let prefixes: &[&str] = if quick { &["vp"] } else { &["di", "vp"] };
     prefixes.iter().all(|p| flow.iter().all(|(k, l)| below(format!("{p}_{k}"), *l)))
         && field.iter().filter(|f| prefixes.contains(&f.0)).all(|(p, k, l)| below(format!("{p}_{k}"), *l))

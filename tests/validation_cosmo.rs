@@ -66,6 +66,22 @@ fn zeldovich_vp_quick() {
     assert!(norm(&r, "vp_divB_anti_mean") < spmhd::validate_cosmo::PANCAKE_VP_DIVB_TOL);
 }
 
+/// Issue 7, `MHD:vp_smooth_b: true` (B̄ = Σ m W B/Σ m W before the force, SWIFT's choice; off
+/// by default): the engine's smoothing pass runs through a whole cosmological run and passes
+/// the `zeldovich-vp` gates. Its L1(B_y) is the smoothed profile's, 0.446 at 12³ against
+/// 0.345 unsmoothed (docs/validation-vp.md §5); bound 0.65 = 1.45× the measured value.
+#[test]
+fn zeldovich_vp_smoothed_quick() {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request { problem: "zeldovich-vp".into(), resolutions: vec![], quick: true, output: tmp.path().to_path_buf(), params: vec!["MHD:vp_smooth_b=true".into()] };
+    let r = run(&req).unwrap_or_else(|e| panic!("validate zeldovich-vp --quick -P MHD:vp_smooth_b=true: {e}"));
+    println!("{}", r.text);
+    assert!(r.pass, "{}", r.text);
+    let by = norm(&r, "vp_L1_By");
+    assert!(by > 0.4 && by < 0.65, "smoothed L1(B_y) {by} (0.446 measured; unsmoothed 0.345)");
+    assert!(norm(&r, "vp_divB_anti_mean") < spmhd::validate_cosmo::PANCAKE_VP_DIVB_TOL);
+}
+
 /// Issue 7: the uniform expanding box with both formulations on both layouts.
 #[test]
 fn expansion_vp_quick() {

@@ -218,12 +218,11 @@ pub struct Mhd {
     pub tensile_beta: TensileBeta,
     /// Vector potential only: replace B = B_ext + ∇×A by its kernel average
     /// B̄_i = Σ_j m_j W_ij(h_i) B_j / Σ_j m_j W_ij(h_i) before the force loop (SWIFT VPotential's
-    /// `BSmooth`, Stasyszyn & Elstner 2015). Not a SWIFT key (SWIFT always smooths).
-    #[serde(default = "d_true")]
+    /// `BSmooth`, Stasyszyn & Elstner 2015). Not a SWIFT key (SWIFT always smooths). Default
+    /// off: on every validation run it made B less accurate and energy conservation worse
+    /// (docs/validation-vp.md).
+    #[serde(default)]
     pub vp_smooth_b: bool,
-}
-fn d_true() -> bool {
-    true
 }
 
 impl Default for Mhd {
@@ -240,7 +239,7 @@ impl Default for Mhd {
             max_rel_change_psi_over_ch: None,
             r_epsi_to_eb: None,
             tensile_beta: TensileBeta::Rms,
-            vp_smooth_b: true,
+            vp_smooth_b: false,
         }
     }
 }
@@ -755,10 +754,10 @@ InitialConditions: { problem: sod }
     fn vp_smooth_b_default_override_and_typo() {
         let mhd = "MHD: { monopole_subtraction: 1.0, artificial_diffusion: 1.0, hyperbolic_dedner: 1.0, hyperbolic_dedner_divv: 0.5, parabolic_dedner: 1.0, resistive_eta: 0.0 }\n";
         let t = format!("{BASE}{mhd}");
-        assert!(Config::from_yaml(&t, "t.yml", &[]).unwrap().mhd.unwrap().vp_smooth_b);
-        let c = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth_b=false".into()]).unwrap();
-        assert!(!c.mhd.unwrap().vp_smooth_b);
-        let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=false".into()]).unwrap_err().to_string();
+        assert!(!Config::from_yaml(&t, "t.yml", &[]).unwrap().mhd.unwrap().vp_smooth_b);
+        let c = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth_b=true".into()]).unwrap();
+        assert!(c.mhd.unwrap().vp_smooth_b);
+        let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=true".into()]).unwrap_err().to_string();
         assert!(e.contains("did you mean `vp_smooth_b`"), "{e}");
     }
 

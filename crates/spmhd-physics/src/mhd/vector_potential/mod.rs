@@ -56,7 +56,7 @@
 //!   (A_i − A_j)_k x_ij,l, (∇·A)_i = tr(∇A)_i, −(∇G)_i = (1/ρ_i) Σ_j m_j f_i W'_i/r (G_i − G_j) x_ij,
 //!   the neighbour-RMS β and ⟨1⟩, ⟨∇1⟩ (`NgbStats`); dA/dτ (ideal + gauge) and dG/dτ at its end;
 //! * force loop: the Maxwell stress (thesis eq. 2.24) and the tensile correction (eqs.
-//!   2.36–2.37) on the B of the gradient loop (smoothed, B̄ of eq. S below, by default), ∇·B with the `Schemes:divergence_operator`
+//!   2.36–2.37) on the B of the gradient loop (or its smoothed B̄, eq. S below), ∇·B with the `Schemes:divergence_operator`
 //!   (diagnostic: B = ∇×A is solenoidal only to discretisation error, SPH ∇·∇× ≠ 0), ∇×B and
 //!   ∇B (diagnostics, and the Hopkins switch α_AR,i = min(α_max, h‖∇B‖/|B|), used from the
 //!   next force loop on — one step lag, since the gradient loop has no B of its neighbours
@@ -71,14 +71,14 @@
 //!
 //! `a_vec` holds 2N vectors, predicted A in `[0, N)` and the kicked ("full") A in `[N, 2N)`;
 //! `b_over_rho` holds B/ρ = (B_ext + ∇×A)/ρ from the last gradient loop, smoothed (B̄/ρ, eq. S)
-//! unless `MHD:vp_smooth_b: false` (so snapshots, statistics and the signal speed read B as
+//! with `MHD:vp_smooth_b: true` (so snapshots, statistics and the signal speed read B as
 //! for direct induction); `b_raw_over_rho` holds the unsmoothed (B_ext + ∇×A)/ρ the smoothing
 //! pass reads (empty without smoothing); `b_over_rho_full` holds
 //! B_ext,c/a^{3γ/2−2} (the same for every particle; per particle so that it survives
 //! restarts); `db_over_rho_dt` holds dA/dτ; `psi_over_ch`, `psi_over_ch_full` and
 //! `dpsi_over_ch_dt` hold G, its full value and dG/dτ.
 //!
-//! # Smoothing of B before the force (`MHD:vp_smooth_b`, default on)
+//! # Smoothing of B before the force (`MHD:vp_smooth_b`, default off)
 //!
 //! As SE15 and SWIFT VPotential (`BSmooth`, normalised by `Q0` = Σ m W, with the self term;
 //! the smoothed field replaces the predicted B at the end of SWIFT's gradient loop), the curl
@@ -111,14 +111,15 @@
 //! Individual time steps: the pass runs over the active particles after all their gradient
 //! loops (their B_j are fresh, an inactive neighbour's is that of its last gradient loop), and
 //! an inactive particle keeps the B̄ of its own last step — the same staleness as its B without
-//! smoothing. `MHD:vp_smooth_b: false` skips the pass (B̄ = B).
+//! smoothing. `MHD:vp_smooth_b: false` (the default) skips the pass (B̄ = B).
 //!
 //! Measured (docs/validation-vp.md, same ICs, smoothing on vs off): it costs one more gather
 //! loop (+18 % CPU on the 12³ TreePM pancake) and, on every test run, it makes B less
 //! accurate, not more — Alfvén wave res 8 L1(B⊥) 6.49e-2 vs 4.80e-2; Zel'dovich pancake
 //! L1(B_y) 0.446/0.382 vs 0.345/0.260 at 12³/16³ (there the flow is kinematic, so the
-//! difference is the second kernel average of the reported field). It is on by default
-//! because SWIFT always smooths.
+//! difference is the second kernel average of the reported field); Orszag–Tang res 24
+//! ΔE/E(t = 1) −3.1e-2 vs −1.6e-2 and a mean h|∇·B̄|/|B̄| of 0.108 at its worst, above
+//! Phantom's abort limit 0.1. Hence off by default, although SWIFT always smooths.
 //!
 //! Left out: SWIFT's Q0 renormalisation of the tensile term (the shared direct-induction
 //! correction is used instead).
@@ -214,10 +215,10 @@ impl VectorPotential {
         Ok(Self::from_params(params.into(), K::w0_3(1.0), divergence, gauge_driving, resistivity).with_smoothing(params.vp_smooth_b))
     }
 
-    /// From already converted parameters and h³W(0,h) of the kernel (B smoothing on, the
+    /// From already converted parameters and h³W(0,h) of the kernel (B smoothing off, the
     /// `MHD:vp_smooth_b` default).
     pub fn from_params(params: MhdParams, kernel_w0: f64, divergence: VpDivergence, gauge_driving: bool, resistivity: VpResistivity) -> Self {
-        Self { params, kernel_w0, resistivity, divergence, gauge_driving, beltrami_k: None, smooth_b: true }
+        Self { params, kernel_w0, resistivity, divergence, gauge_driving, beltrami_k: None, smooth_b: false }
     }
 
     /// Switches the smoothing of B before the force (module docs eq. S) on or off.

@@ -276,11 +276,11 @@ fn vector_potential_config_names() {
     assert_eq!((s.divergence, s.gauge_driving, s.resistivity), (VpDivergence::Symmetric, false, VpResistivity::Price2018));
     assert!(VectorPotential::new::<QuinticSpline>(&p, "anti-symmetric", "dedner", "ohm").unwrap_err().contains("hopkins2016"));
     assert!(VectorPotential::new::<QuinticSpline>(&p, "wrong", "dedner", "none").is_err());
-    // `MHD:vp_smooth_b`: on by default (SWIFT), off on request (parsing: `config.rs` tests).
-    assert!(s.smooth_b && s.smoothing_on());
-    let off = Mhd { vp_smooth_b: false, ..Mhd::default() };
-    let s = VectorPotential::new::<QuinticSpline>(&off, "symmetric", "none", "none").unwrap();
+    // `MHD:vp_smooth_b`: off by default, on on request (parsing: `config.rs` tests).
     assert!(!s.smooth_b && !s.smoothing_on());
+    let on = Mhd { vp_smooth_b: true, ..Mhd::default() };
+    let s = VectorPotential::new::<QuinticSpline>(&on, "symmetric", "none", "none").unwrap();
+    assert!(s.smooth_b && s.smoothing_on());
     #[cfg(feature = "mhd-vector-potential")]
     {
         let r = spmhd_core::registry::lookup(spmhd_core::registry::Axis::MhdScheme, "vector-potential").unwrap();
@@ -331,7 +331,7 @@ fn smoothing_suite<K: Kernel>(n: usize, eta: f64) {
     let np = c.gas.len();
     let h = c.gas.h[0];
     let ctx = LoopCtx::static_box(5.0 / 3.0, 1.0, K::GAMMA[2], 3.0, 0.1);
-    let s = vp(params(), K::w0_3(1.0), true, VpResistivity::None);
+    let s = vp(params(), K::w0_3(1.0), true, VpResistivity::None).with_smoothing(true);
     assert!(s.smooth_b && s.smoothing_on() && <VectorPotential as MhdScheme>::NEEDS_SMOOTHING);
     let zero = TrigV([Trig::konst(0.0), Trig::konst(0.0), Trig::konst(0.0)]);
     set_a(&mut c, &zero);
