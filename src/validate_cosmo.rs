@@ -299,6 +299,9 @@ fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
 ///   while direct induction's B_y/ρ stays put and inherits only the density-summation error.
 ///   Measured 0.345 (12³) → 0.260 (16³), first order (DI 0.125 → 0.088); the gate is the
 ///   quick rung's value with 1.45× margin (the `zeldovich` convention), a regression limit.
+///   With `MHD:vp_smooth_b: true` (B̄, a second kernel average of the same profile, reported
+///   in place of B) it is 0.446 → 0.382, inside this gate by 1.12× only
+///   (`tests/validation_cosmo.rs::zeldovich_vp_smoothed_quick` runs it).
 /// * Vector potential: mean h|∇·B|/|B| of the difference operator below
 ///   [`PANCAKE_VP_DIVB_TOL`].
 fn zeldovich_vp_pass(norms: &[(String, f64)], quick: bool) -> bool {

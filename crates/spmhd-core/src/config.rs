@@ -216,6 +216,13 @@ pub struct Mhd {
     pub r_epsi_to_eb: Option<f64>,
     #[serde(default = "d_tensile_beta")]
     pub tensile_beta: TensileBeta,
+    /// Vector potential only: replace B = B_ext + ∇×A by its kernel average
+    /// B̄_i = Σ_j m_j W_ij(h_i) B_j / Σ_j m_j W_ij(h_i) before the force loop (SWIFT VPotential's
+    /// `BSmooth`, Stasyszyn & Elstner 2015). Not a SWIFT key (SWIFT always smooths). Default
+    /// off: on every validation run it made B less accurate and energy conservation worse
+    /// (docs/validation-vp.md).
+    #[serde(default)]
+    pub vp_smooth_b: bool,
 }
 
 impl Default for Mhd {
@@ -232,6 +239,7 @@ impl Default for Mhd {
             max_rel_change_psi_over_ch: None,
             r_epsi_to_eb: None,
             tensile_beta: TensileBeta::Rms,
+            vp_smooth_b: false,
         }
     }
 }
@@ -740,6 +748,17 @@ InitialConditions: { problem: sod }
         let t = BASE.replace("CFL_condition", "CFL_conditon");
         let e = Config::from_yaml(&t, "t.yml", &[]).unwrap_err().to_string();
         assert!(e.contains("SPH:CFL_conditon") && e.contains("did you mean `CFL_condition`"), "{e}");
+    }
+
+    #[test]
+    fn vp_smooth_b_default_override_and_typo() {
+        let mhd = "MHD: { monopole_subtraction: 1.0, artificial_diffusion: 1.0, hyperbolic_dedner: 1.0, hyperbolic_dedner_divv: 0.5, parabolic_dedner: 1.0, resistive_eta: 0.0 }\n";
+        let t = format!("{BASE}{mhd}");
+        assert!(!Config::from_yaml(&t, "t.yml", &[]).unwrap().mhd.unwrap().vp_smooth_b);
+        let c = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth_b=true".into()]).unwrap();
+        assert!(c.mhd.unwrap().vp_smooth_b);
+        let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=true".into()]).unwrap_err().to_string();
+        assert!(e.contains("did you mean `vp_smooth_b`"), "{e}");
     }
 
     #[test]
