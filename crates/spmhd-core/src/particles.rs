@@ -155,7 +155,18 @@ impl MhdFields {
         macro_rules! rm {
             ($($f:ident),*) => { $( if !self.$f.is_empty() { self.$f.swap_remove(i); } )* };
         }
-        rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, a_vec, b_raw_over_rho);
+        // `a_vec` (vector potential) holds two blocks of N: predicted A in [0, N), full A in
+        // [N, 2N). Particle i must leave both blocks, each swapped with its own last entry.
+        let n = self.b_over_rho.len();
+        if self.a_vec.len() == 2 * n && n > 0 {
+            let mut full = self.a_vec.split_off(n);
+            self.a_vec.swap_remove(i);
+            full.swap_remove(i);
+            self.a_vec.append(&mut full);
+        } else if !self.a_vec.is_empty() {
+            self.a_vec.swap_remove(i);
+        }
+        rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, b_raw_over_rho);
     }
 
     /// Magnetic flux density B = (B/ρ) ρ of particle i.
@@ -310,4 +321,29 @@ pub struct Particles {
     pub gas: Gas,
     pub dm: Collisionless,
     pub stars: Collisionless,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Removing a gas particle keeps the vector potential's two blocks (predicted A in [0, N),
+    /// full A in [N, 2N)) aligned with every other per-particle array.
+    #[test]
+    fn swap_remove_keeps_both_vector_potential_blocks_aligned() {
+        let n = 5;
+        let mut m = MhdFields::new(n);
+        m.a_vec = (0..2 * n).map(|k| Vec3::new(k as f64, 0.0, 0.0)).collect();
+        for i in 0..n {
+            m.b_over_rho[i] = Vec3::new(i as f64, 0.0, 0.0);
+        }
+        m.swap_remove(1);
+        assert_eq!(m.b_over_rho.len(), n - 1);
+        assert_eq!(m.a_vec.len(), 2 * (n - 1));
+        for i in 0..n - 1 {
+            let id = m.b_over_rho[i].x;
+            assert_eq!(m.a_vec[i].x, id, "predicted A of slot {i}");
+            assert_eq!(m.a_vec[n - 1 + i].x, id + n as f64, "full A of slot {i}");
+        }
+    }
 }
