@@ -60,6 +60,8 @@ pub struct RunSummary {
     pub first: Totals,
     pub last: Totals,
     pub wakeups: u64,
+    /// Wall time per engine phase (`spmhd_physics::engine::PhaseTimers::summary`).
+    pub phase_timers: String,
 }
 
 /// Builds the initial scene named by `InitialConditions:` (built-in problem or IC file).
@@ -624,6 +626,11 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
     summary.steps = engine.state.step;
     summary.final_time = engine.time();
     summary.wakeups = engine.state.wakeups;
+    summary.phase_timers = engine.timers.summary();
+    if engine.gravity.is_some() {
+        let [b, w, m] = spmhd_physics::gravity::timing::seconds();
+        summary.phase_timers += &format!(" [gravity: tree build {b:.2} s, tree walk {w:.2} s, mesh {m:.2} s]");
+    }
     Ok(summary)
 }
 

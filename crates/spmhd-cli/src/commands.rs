@@ -43,6 +43,9 @@ pub fn run(config: &str, params: &[String], resume: bool, output: &str, quiet: b
         summary.particle_updates as f64 / summary.wall_seconds.max(1e-9),
         cpu_us
     );
+    if !summary.phase_timers.is_empty() {
+        println!("time per phase: {}", summary.phase_timers);
+    }
     if cosmological {
         // Comoving kinetic + thermal energy is not a conserved quantity of an expanding box
         // (the Layzer–Irvine equation is not evaluated yet), so no "energy change" is printed.

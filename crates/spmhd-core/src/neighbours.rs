@@ -289,4 +289,26 @@ mod tests {
             }
         }
     }
+
+    /// A clustered-box radius distribution: most radii small, ~1 % up to 20× larger (voids).
+    /// The cell scan must give exactly the brute-force mutual sets, each j once.
+    #[test]
+    fn mutual_sets_with_a_heavy_tail_of_radii_match_brute_force() {
+        let mut s = 11u64;
+        let n = 3000;
+        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
+        let radii: Vec<f64> = (0..n).map(|j| if j % 97 == 0 { 0.05 + 0.4 * lcg(&mut s) } else { 0.02 + 0.03 * lcg(&mut s) }).collect();
+        for periodic in [true, false] {
+            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
+            let mut g = CellGrid::build(d, &x, 0.025, 64);
+            g.set_radii(&radii);
+            for i in (0..n).step_by(7) {
+                let mut got = Vec::new();
+                g.for_each_mutual(&x, &radii, &x[i], radii[i], |j, _, _| got.push(j));
+                got.sort();
+                let want: Vec<usize> = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
+                assert_eq!(got, want, "periodic={periodic} i={i} r={}", radii[i]);
+            }
+        }
+    }
 }

@@ -21,6 +21,7 @@ use spmhd_core::neighbours::{CellGrid, Domain};
 use spmhd_core::particles::{MhdFields, Particles, Vec3};
 use spmhd_core::timeline::{TimeLine, MAX_BIN};
 use std::marker::PhantomData;
+use std::time::Instant;
 
 mod subgrid;
 pub use subgrid::{hashed_uniform, FieldOnStarFormation, SubgridModels, SubgridTotals};
@@ -109,6 +110,71 @@ pub struct StepReport {
     pub finished: bool,
 }
 
+/// Phases of a step timed by [`PhaseTimers`] (SWIFT's per-task timers, coarse-grained).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Drift of every particle, EoS update, predicted signal speeds.
+    Drift,
+    /// Cell-grid builds (neighbour search set-up).
+    Grid,
+    Density,
+    /// Gradient loop, switches and the smoothing pass.
+    Gradient,
+    Force,
+    /// Tree + mesh gravity for the active particles.
+    Gravity,
+    /// Cooling solves (closing and opening half-steps).
+    Cooling,
+    /// Time-step assignment, kicks and the limiter's wake-ups (excluding their grid builds).
+    Timestep,
+    /// Star formation and feedback.
+    Subgrid,
+}
+
+impl Phase {
+    pub const ALL: [Phase; 9] = [Phase::Drift, Phase::Grid, Phase::Density, Phase::Gradient, Phase::Force, Phase::Gravity, Phase::Cooling, Phase::Timestep, Phase::Subgrid];
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Drift => "drift",
+            Phase::Grid => "grid",
+            Phase::Density => "density",
+            Phase::Gradient => "gradient",
+            Phase::Force => "force",
+            Phase::Gravity => "gravity",
+            Phase::Cooling => "cooling",
+            Phase::Timestep => "timestep",
+            Phase::Subgrid => "subgrid",
+        }
+    }
+}
+
+/// Wall-clock time spent in each [`Phase`] since the engine was built (not part of the
+/// restart state). Printed at the end of `spmhd run` so that cost claims can name the phase.
+/// Atomic nanosecond counters, so that `&self` helpers (grid builds) can book their time.
+#[derive(Debug, Default)]
+pub struct PhaseTimers {
+    nanos: [std::sync::atomic::AtomicU64; 9],
+}
+
+impl PhaseTimers {
+    #[inline]
+    pub fn add(&self, p: Phase, since: Instant) {
+        self.nanos[p as usize].fetch_add(since.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
+    }
+    /// Seconds booked to `p`.
+    pub fn get(&self, p: Phase) -> f64 {
+        self.nanos[p as usize].load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
+    }
+    pub fn total(&self) -> f64 {
+        Phase::ALL.iter().map(|&p| self.get(p)).sum()
+    }
+    /// One line: `drift 1.20 s (3 %), grid …`.
+    pub fn summary(&self) -> String {
+        let tot = self.total().max(1e-300);
+        Phase::ALL.iter().map(|&p| format!("{} {:.2} s ({:.0} %)", p.name(), self.get(p), 100.0 * self.get(p) / tot)).collect::<Vec<_>>().join(", ")
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
     #[error("numerical failure at step {step}, t = {time}: {field} of gas particle ID {id} is {value}; reduce SPH:CFL_condition or check the initial conditions")]
@@ -130,6 +196,8 @@ pub struct Engine<K: Kernel, M: MhdScheme> {
     /// Cooling, entropy floor, star formation and feedback (None: adiabatic).
     pub subgrid: Option<SubgridModels>,
     empty_mhd: MhdFields,
+    /// Wall time per phase (diagnostics only).
+    pub timers: PhaseTimers,
     _k: PhantomData<K>,
 }
 
@@ -184,7 +252,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             name: scene.name,
             mu_0: scene.mu_0,
         };
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), _k: PhantomData }
     }
 
     /// Uses an expanding background (the time-line coordinate becomes ln a: `IntegratorParams`
@@ -224,7 +292,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     /// Resumes from a restart state.
     pub fn from_state(state: State, hydro: HydroParams, integ: IntegratorParams, scheme: M) -> Self {
         let ctx = LoopCtx::static_box(hydro.gamma, state.mu_0, K::GAMMA[2], hydro.visc_beta, integ.cfl);
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), _k: PhantomData }
     }
 
     pub fn time(&self) -> f64 {
@@ -237,6 +305,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
 
     /// Cell grid over the gas with each particle's kernel support H = γ_K h recorded.
     fn build_grid(&self) -> (CellGrid, Vec<f64>) {
+        let t0 = Instant::now();
         let gas = &self.state.particles.gas;
         let support: Vec<f64> = gas.h.iter().map(|h| K::GAMMA[2] * h).collect();
         let n = gas.len().max(1) as f64;
@@ -249,6 +318,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let cell = (0.5 * med).max(mean_sep);
         let mut grid = CellGrid::build(self.state.domain, &gas.x, cell, 256);
         grid.set_radii(&support);
+        self.timers.add(Phase::Grid, t0);
         (grid, support)
     }
 
@@ -495,7 +565,9 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             ti_next = ti_next.min(t);
         }
         let t_prev = self.time();
+        let t0 = Instant::now();
         self.drift_to(ti_next);
+        self.timers.add(Phase::Drift, t0);
         self.reionisation(t_prev);
         let active: Vec<usize> = (0..self.state.ti_end.len()).filter(|&i| self.state.ti_end[i] == ti_next).collect();
         let active_dm: Vec<usize> = (0..self.state.ti_end_dm.len()).filter(|&i| self.state.ti_end_dm[i] == ti_next).collect();
@@ -504,8 +576,13 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             if !active.is_empty() {
                 self.compute_forces(&active, false)?;
             }
+            let t0 = Instant::now();
             self.compute_gravity(&active, &active_dm, &active_stars)?;
+            self.timers.add(Phase::Gravity, t0);
+            let t0 = Instant::now();
             self.apply_cooling_closing(&active, ti_next);
+            self.timers.add(Phase::Cooling, t0);
+            let t0 = Instant::now();
             for &i in &active {
                 self.kick_to(i, ti_next);
                 self.reset_predicted(i);
@@ -516,14 +593,19 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             for &i in &active_stars {
                 self.kick_collisionless_to(Species::Stars, i, ti_next);
             }
+            self.timers.add(Phase::Timestep, t0);
             if ti_next < ti_max {
                 if !active.is_empty() {
                     self.assign_steps(&active)?;
                 }
+                let t0 = Instant::now();
                 self.assign_steps_collisionless(Species::Dm, &active_dm)?;
                 self.assign_steps_collisionless(Species::Stars, &active_stars)?;
+                self.timers.add(Phase::Timestep, t0);
                 // Star formation and feedback change the particle set: last, after the limiter.
+                let t0 = Instant::now();
                 self.subgrid_end_of_step(&active);
+                self.timers.add(Phase::Subgrid, t0);
             }
             self.state.step += 1;
         }
@@ -561,6 +643,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     fn compute_forces(&mut self, active: &[usize], first: bool) -> Result<(), EngineError> {
         let (grid, _) = self.build_grid();
         let hp = self.hydro.clone();
+        let t0 = Instant::now();
         // Density.
         {
             let gas = &self.state.particles.gas;
@@ -585,7 +668,9 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 self.state.particles.gas.mhd = Some(m);
             }
         }
+        self.timers.add(Phase::Density, t0);
         let (grid, support) = self.build_grid();
+        let t0 = Instant::now();
         // Signal speeds (c_ms with MHD) of every particle.
         let c_fast: Vec<f64> = {
             let gas = &self.state.particles.gas;
@@ -635,6 +720,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 self.state.particles.gas.mhd = Some(m);
             }
         }
+        self.timers.add(Phase::Gradient, t0);
+        let t0 = Instant::now();
         // Force.
         {
             let gas = &self.state.particles.gas;
@@ -670,6 +757,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             }
             self.state.particles.gas.mhd = mhd;
         }
+        self.timers.add(Phase::Force, t0);
         Ok(())
     }
 
@@ -680,6 +768,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let max_here = TimeLine::max_bin_at(ti);
         let time = self.time();
         let delta = self.integ.max_delta_bin;
+        let t0 = Instant::now();
         let mut new_bins = Vec::with_capacity(active.len());
         // Bin 0 is the placeholder of a particle that never had a step: its neighbours' bins
         // say nothing yet, so the first assignment is limited against the *new* bins instead
@@ -717,7 +806,11 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if initial && self.integ.limiter && self.integ.fixed_dt.is_none() {
             self.limit_initial_bins(active, &mut new_bins);
         }
+        self.timers.add(Phase::Timestep, t0);
+        let t0 = Instant::now();
         self.apply_cooling(active, &new_bins);
+        self.timers.add(Phase::Cooling, t0);
+        let t0 = Instant::now();
         for (k, &i) in active.iter().enumerate() {
             let b = new_bins[k];
             let gas = &mut self.state.particles.gas;
@@ -726,6 +819,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             self.state.ti_end[i] = ti + (1u64 << b);
             self.kick_to(i, ti + (1u64 << (b - 1)));
         }
+        self.timers.add(Phase::Timestep, t0);
         if self.integ.limiter && self.integ.fixed_dt.is_none() {
             self.wake_neighbours(active);
         }
@@ -778,6 +872,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     fn wake_neighbours(&mut self, active: &[usize]) {
         let delta = self.integ.max_delta_bin;
         let (grid, support) = self.build_grid();
+        let t0 = Instant::now();
         let gas = &self.state.particles.gas;
         let ti = self.state.ti_current;
         let ti_end = &self.state.ti_end;
@@ -803,6 +898,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             }
         }
         self.state.wakeups += count;
+        self.timers.add(Phase::Timestep, t0);
     }
 
     /// Ends the current step of gas particle j early (limiter wake-up, feedback

@@ -325,9 +325,13 @@ impl GravitySolver {
                 let rs = mesh.rs();
                 let split = split::Split::periodic(rs);
                 let r_cut = self.params.r_cut_max * rs;
+                let t0 = std::time::Instant::now();
                 let tree = tree::Tree::build(x, m, h, Some(l));
+                let t1 = std::time::Instant::now();
                 let short = tree.accelerations(x, h, active, &split, r_cut, mac, a_est);
+                let t2 = std::time::Instant::now();
                 let (long_a, long_p) = mesh.accelerations(x, m, active, 1.0);
+                timing::book(t0, t1, t2);
                 // Potential constants of the split (see `ewald`): the mesh misses the mean of
                 // the short-range kernel, −4π r_s²/V per unit mass, and contains the particle's
                 // own long-range self-term −1/(√π r_s), which is not part of φ.
@@ -350,6 +354,23 @@ impl GravitySolver {
                 GravityResult { acc: res.iter().map(|r| r.0).collect(), pot: res.iter().map(|r| r.1).collect() }
             }
         }
+    }
+}
+
+/// Cumulative wall time of the TreePM parts (tree build, tree walk, mesh), for `spmhd run`'s
+/// cost breakdown.
+pub mod timing {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::time::Instant;
+    static NANOS: [AtomicU64; 3] = [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)];
+    pub(super) fn book(t0: Instant, t1: Instant, t2: Instant) {
+        NANOS[0].fetch_add((t1 - t0).as_nanos() as u64, Ordering::Relaxed);
+        NANOS[1].fetch_add((t2 - t1).as_nanos() as u64, Ordering::Relaxed);
+        NANOS[2].fetch_add(t2.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    }
+    /// (tree build, tree walk, mesh) seconds since the process started.
+    pub fn seconds() -> [f64; 3] {
+        [0, 1, 2].map(|k| NANOS[k].load(Ordering::Relaxed) as f64 * 1e-9)
     }
 }
 
