@@ -86,7 +86,10 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         return Ok(scene);
     }
     let file = cfg.ics.file_name.clone().unwrap_or_default();
-    let opts = spmhd_io::ics::IcOptions::from_config(cfg, None);
+    // Cosmological runs read comoving positions, peculiar velocities and physical u and B at
+    // `Cosmology:a_begin` (the IC file's Redshift is checked against it).
+    let cosmo = cfg.cosmology.map(|c| spmhd_io::ics::IcCosmology { a_begin: c.a_begin, h: c.h });
+    let opts = spmhd_io::ics::IcOptions::from_config(cfg, cosmo);
     let ic = spmhd_io::ics::read_ics(Path::new(&file), &opts)?;
     let b_initial = ic.b_initial.map(|b| b.into_iter().map(Vec3::from).collect());
     Ok(Scene {

@@ -54,6 +54,35 @@ fn uniform_expanding_box_keeps_the_comoving_field() {
     assert!(vmax < 1e-6, "gas velocities grew to {vmax} km/s in a uniform box");
 }
 
+/// A cosmological run restarted from one of its own snapshots (read as SWIFT-format ICs at
+/// `Cosmology:a_begin` = the snapshot's scale factor) starts where the first run was: the
+/// kinetic, thermal and magnetic energies of the first statistics line equal the original
+/// run's at that scale factor. The snapshot stores peculiar velocities a·dx/dt and physical u
+/// and B; before the fix the run path read them as if a = 1 (internal v = a·v_pec and
+/// u_c = a² u missing, B_c = a^{5/2} B missing), which gave E_kin × a⁻², E_therm × a⁻² and
+/// E_mag × a⁻⁵ — factors of 10² to 10⁵ at a = 0.1. The gate, 2 %, covers the float32 storage
+/// and the recomputed densities (E_mag ∝ 1/ρ) of the restarted run.
+#[test]
+fn cosmological_run_restarts_from_its_own_snapshot_as_ics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a_s = 0.1;
+    let base = ["InitialConditions:resolution=6", "Snapshots:scale_factor_first=0.1", "Snapshots:delta_time=100", "Statistics:scale_factor_first=0.1", "Statistics:delta_time=100", "Cosmology:a_end=0.105"];
+    let cfg = cosmo_box(&base);
+    let s1 = run_on(2, &cfg, &tmp.path().join("first"), false);
+    let snap = s1.snapshots.first().expect("a snapshot at a = 0.1").clone();
+    assert!((scale_factor(&snap) - a_s).abs() < 1e-9);
+    let mut c2 = cfg.clone();
+    c2.ics.problem = None;
+    c2.ics.file_name = Some(snap.to_str().unwrap().to_string());
+    c2.cosmology.as_mut().unwrap().a_begin = a_s;
+    let s2 = run_on(2, &c2, &tmp.path().join("second"), false);
+    let (t1, t2) = (&s1.first, &s2.first);
+    assert!((t1.time - t2.time).abs() < 1e-9, "first statistics at ln a = {} and {}", t1.time, t2.time);
+    for (name, x1, x2) in [("E_kin", t1.e_kin, t2.e_kin), ("E_therm", t1.e_therm, t2.e_therm), ("E_mag", t1.e_mag, t2.e_mag)] {
+        assert!(x1 > 0.0 && (x2 / x1 - 1.0).abs() < 0.02, "{name}: {x1:e} in the run, {x2:e} after restarting from its snapshot");
+    }
+}
+
 /// The main job at 2 × 8³: runs from z = 63 to 0 with TreePM gravity and MHD, conserves
 /// mass, produces snapshots at the configured scale factors that pass the snapshot checker
 /// (swiftsimio and yt), and structure grows (the gas density contrast at z = 0 exceeds the
