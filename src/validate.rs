@@ -318,12 +318,32 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
             let exq: Vec<f64> = xs.iter().map(|&rr| noh.density(rr, t)).collect();
             let sel: Vec<usize> = (0..r.len()).filter(|&i| r[i] < 0.4).collect();
             let finite = g.rho.iter().chain(g.u.iter()).all(|v| v.is_finite());
+            // Shock position: the innermost 0.01-wide radial bin whose median v_r is below
+            // −1/2 (the inflow has v_r = −1, the shocked gas 0), scanning outwards from the
+            // first bin with particles.
+            let vr: Vec<f64> = (0..g.len()).map(|i| {
+                let d = o.domain.separation(&g.x[i], &c);
+                if r[i] > 0.0 { g.v[i].dot(&d) / r[i] } else { 0.0 }
+            }).collect();
+            let mut r_shock = f64::NAN;
+            for k in 0..50 {
+                let (lo, hi) = (0.01 * k as f64, 0.01 * (k + 1) as f64);
+                if let Some(m) = analytic::median_in_range(&r, &vr, (lo, hi)) {
+                    if m < -0.5 {
+                        r_shock = lo;
+                        break;
+                    }
+                }
+            }
+            // Pre-shock heating: median u just inside r = 0.45 (the exact inflow is cold, u → 0).
+            let u_pre = analytic::median_in_range(&r, &g.u, (0.40, 0.45)).unwrap_or(f64::NAN);
+            let de = (o.last.e_tot - o.first.e_tot).abs() / o.first.e_tot;
             Evaluation {
-                norms: vec![("plateau_rel_error".into(), err), ("L1_rho".into(), l1)],
+                norms: vec![("plateau_rel_error".into(), err), ("L1_rho".into(), l1), ("energy_rel_error".into(), de)],
                 profile: Some(("r".into(), "density".into(), sel.iter().map(|&i| r[i]).collect(), sel.iter().map(|&i| g.rho[i]).collect(), xs, exq)),
                 extra_profiles: vec![],
                 pass: finite && err < 0.2,
-                note: format!("post-shock plateau median ρ = {plateau:.2} (analytic {:.0})", noh.post_shock_density()),
+                note: format!("post-shock plateau median ρ = {plateau:.2} (analytic {:.0}), shock at r ≈ {r_shock:.2} (analytic {rs:.2}), pre-shock u(0.40–0.45) = {u_pre:.3e} (analytic 0), energy conserved to {de:.1e}", noh.post_shock_density()),
             }
         }
         "gresho" => {

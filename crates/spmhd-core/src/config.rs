@@ -147,6 +147,29 @@ pub struct Sph {
     /// Viscosity β in the signal velocity (SWIFT const_viscosity_beta = 3).
     #[serde(default = "d_beta")]
     pub viscosity_beta: f64,
+    /// Speed in the denominator of the viscosity switch α_loc = α_max S/(v² + S) (not a
+    /// SWIFT key): `sphenix` (SWIFT's SPHENIX, v = c_s; default), `cullen-dehnen`
+    /// (Cullen & Dehnen 2010 eq. 13, v = their signal speed) or `cullen-dehnen-swift-vsig`
+    /// (eq. 13 with SWIFT's signal velocity).
+    #[serde(default)]
+    pub viscosity_switch: ViscositySwitch,
+}
+
+/// Which speed limits the viscosity switch (`SPH:viscosity_switch`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscositySwitch {
+    /// SWIFT's SPHENIX (Borrow et al. 2022): α_loc = α_max S/(c_s² + S), decay on H/(ℓ c_s).
+    /// Saturates at α_max in cold converging flows (c_s → 0).
+    #[default]
+    Sphenix,
+    /// Cullen & Dehnen (2010, MNRAS 408, 669) eq. 13: α_loc = α_max S/(v_sig² + S), with the
+    /// particle's signal speed v_sig = max_j [c̄_ij − min(0, v_ij·x̂_ij)], decay on H/(ℓ v_sig).
+    CullenDehnen,
+    /// Eq. 13 of Cullen & Dehnen with SWIFT's signal velocity instead of theirs,
+    /// v_sig = max_j (c_i + c_j − β μ_ij) (β = `SPH:viscosity_beta`, 3): a larger speed, so a
+    /// lower α_loc in a cold converging flow (≈ α_max·2/11 in the Noh inflow against ⅔ α_max).
+    CullenDehnenSwiftVsig,
 }
 fn d_h_tol() -> f64 {
     1e-4
@@ -759,6 +782,19 @@ InitialConditions: { problem: sod }
         assert!(c.mhd.unwrap().vp_smooth_b);
         let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=true".into()]).unwrap_err().to_string();
         assert!(e.contains("did you mean `vp_smooth_b`"), "{e}");
+    }
+
+    #[test]
+    fn viscosity_switch_default_override_and_typo() {
+        assert_eq!(Config::from_yaml(BASE, "t.yml", &[]).unwrap().sph.viscosity_switch, ViscositySwitch::Sphenix);
+        let c = Config::from_yaml(BASE, "t.yml", &["SPH:viscosity_switch=cullen-dehnen".into()]).unwrap();
+        assert_eq!(c.sph.viscosity_switch, ViscositySwitch::CullenDehnen);
+        let t = BASE.replace("CFL_condition: 0.1", "CFL_condition: 0.1, viscosity_switch: sphenix");
+        assert_eq!(Config::from_yaml(&t, "t.yml", &[]).unwrap().sph.viscosity_switch, ViscositySwitch::Sphenix);
+        let e = Config::from_yaml(BASE, "t.yml", &["SPH:viscosity_switch=cullen-dehen".into()]).unwrap_err().to_string();
+        assert!(e.contains("SPH:viscosity_switch") && e.contains("cullen-dehen") && e.contains("`sphenix`") && e.contains("`cullen-dehnen`") && e.contains("`cullen-dehnen-swift-vsig`"), "{e}");
+        let c = Config::from_yaml(BASE, "t.yml", &["SPH:viscosity_switch=cullen-dehnen-swift-vsig".into()]).unwrap();
+        assert_eq!(c.sph.viscosity_switch, ViscositySwitch::CullenDehnenSwiftVsig);
     }
 
     #[test]

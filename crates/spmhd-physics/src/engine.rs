@@ -614,7 +614,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 gas.v_sig[i] = o.v_sig;
                 gas.alpha_visc_max_ngb[i] = o.alpha_visc_max_ngb;
                 gas.balsara[i] = switches::balsara(o.div_v, o.curl_v, gas.sound_speed[i], gas.h[i]);
-                gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, gas.sound_speed[i], hsup, gas.h[i], dt_alpha);
+                gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, gas.sound_speed[i], o.v_sig, o.v_sig_cd, hsup, gas.h[i], dt_alpha);
                 gas.alpha_diff[i] = switches::diffusion_alpha(&hp, gas.alpha_diff[i], o.lap_u, gas.u[i], o.v_sig, hsup, o.alpha_visc_max_ngb, dt_alpha);
                 if let Some(m) = mhd.as_mut() {
                     self.scheme.end_gradient(gas, m, i, o.mhd, &self.ctx);

@@ -15,18 +15,35 @@ pub struct GradientOut<G> {
     pub curl_v: f64,
     pub lap_u: f64,
     pub v_sig: f64,
+    /// Cullen & Dehnen's signal speed max_j (c̄_ij − μ_ij) ([`signal_velocity_cd`]), for the
+    /// `cullen-dehnen` viscosity switch.
+    pub v_sig_cd: f64,
     pub alpha_visc_max_ngb: f64,
     pub min_ngb_bin: u8,
     pub mhd: G,
 }
 
-/// Signal velocity v_sig,ij = c_i + c_j − β μ_ij with μ_ij = a_μ min(v_ij·x_ij + a²H r², 0)/r
+/// μ_ij = a_μ min(v_ij·x_ij + a²H r², 0)/r (≤ 0; the approach speed along x̂_ij with the
+/// Hubble flow, SWIFT `signal_velocity.h`).
+#[inline(always)]
+pub fn approach_mu(dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
+    let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r * r;
+    if r > 0.0 { ctx.a_factor_mu * dvdr_h.min(0.0) / r } else { 0.0 }
+}
+
+/// Signal velocity v_sig,ij = c_i + c_j − β μ_ij with μ_ij from [`approach_mu`]
 /// (SWIFT `signal_velocity.h`, notes §1.5); c = c_ms with MHD.
 #[inline(always)]
 pub fn signal_velocity(ci: f64, cj: f64, dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
-    let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r * r;
-    let mu = if r > 0.0 { ctx.a_factor_mu * dvdr_h.min(0.0) / r } else { 0.0 };
+    let mu = approach_mu(dvdr, r, ctx);
     ci + cj - ctx.visc_beta * mu
+}
+
+/// Cullen & Dehnen's (2010) pair signal speed c̄_ij − μ_ij (c̄_ij = (c_i + c_j)/2, their
+/// β = 1), whose neighbour maximum limits their viscosity switch.
+#[inline(always)]
+pub fn signal_velocity_cd(ci: f64, cj: f64, mu: f64) -> f64 {
+    0.5 * (ci + cj) - mu
 }
 
 /// Runs the gradient loop for the active particles. `c_fast[i]` is c_s (or c_ms with MHD).
@@ -49,7 +66,7 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
             let hi = gas.h[i];
             let big_hi = gk * hi;
             let (rho_i, u_i, vi) = (gas.rho[i], gas.u[i], gas.v[i]);
-            let mut out = GradientOut::<M::Grad> { v_sig: 2.0 * c_fast[i], min_ngb_bin: gas.time.bin[i], ..Default::default() };
+            let mut out = GradientOut::<M::Grad> { v_sig: 2.0 * c_fast[i], v_sig_cd: c_fast[i], min_ngb_bin: gas.time.bin[i], ..Default::default() };
             let mut curl = Vec3::zeros();
             grid.for_each_mutual(&gas.x, support, &xi, big_hi, |j, dx, r2| {
                 if j == i {
@@ -59,7 +76,9 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
                 let r = r2.sqrt();
                 let dv = vi - gas.v[j];
                 let dvdr = dv.dot(&dx);
-                out.v_sig = out.v_sig.max(signal_velocity(c_fast[i], c_fast[j], dvdr, r, ctx));
+                let mu = approach_mu(dvdr, r, ctx);
+                out.v_sig = out.v_sig.max(c_fast[i] + c_fast[j] - ctx.visc_beta * mu);
+                out.v_sig_cd = out.v_sig_cd.max(signal_velocity_cd(c_fast[i], c_fast[j], mu));
                 out.alpha_visc_max_ngb = out.alpha_visc_max_ngb.max(gas.alpha_visc[j]);
                 out.min_ngb_bin = out.min_ngb_bin.min(gas.time.bin[j]);
                 if r2 < big_hi * big_hi {

@@ -8,7 +8,7 @@ pub mod gradient;
 pub mod smooth;
 pub mod switches;
 
-use spmhd_core::config::Sph;
+use spmhd_core::config::{Sph, ViscositySwitch};
 
 /// Hydro parameters resolved from the `SPH:` section.
 #[derive(Clone, Debug)]
@@ -29,6 +29,8 @@ pub struct HydroParams {
     pub diff_beta: f64,
     pub alpha_diff_max: f64,
     pub alpha_diff_min: f64,
+    /// Speed in the viscosity switch's denominator (`SPH:viscosity_switch`).
+    pub visc_switch: ViscositySwitch,
     /// Minimal specific internal energy (from `SPH:minimal_temperature`).
     pub u_min: f64,
 }
@@ -52,6 +54,7 @@ impl HydroParams {
             diff_beta: s.diffusion_beta,
             alpha_diff_max: s.diffusion_alpha_max,
             alpha_diff_min: s.diffusion_alpha_min,
+            visc_switch: s.viscosity_switch,
             u_min,
         }
     }
