@@ -263,20 +263,23 @@ pub const PANCAKE_Z_END: f64 = 1.5;
 
 /// Acceptance of the pancake runs: per-particle mean relative errors at z = 1.5.
 ///
-/// The pressureless solution is exact for the gas while P ≪ ρv² (T ~ 0.1 K), so what remains
-/// is resolution: with 12–24 lattice planes per wavelength the kernel (support ≈ 2.4 spacings)
-/// spans the whole inner pancake, the SPH density under-estimates the 5 ρ̄ peak (measured
-/// ρ_max/ρ̄ = 3.9 at 12³) and the SPHENIX viscosity, switched on by the physical convergence
-/// of the inner layers, decelerates them (v error 11 % at 12³, concentrated in the two
-/// central planes) and heats them from 0.1 K to ~10⁶ K. The gates are those of the 12³ quick
-/// rung with 1.35–2× margin (measured, mesh 24: x 3.1e-2, v 0.147, ρ 0.140, B_y 0.125,
-/// B_x 0.073; deterministic lattice set-up);
+/// The pressureless solution is exact for the gas while P ≪ ρv² (T ~ 0.1 K), and before the
+/// caustic the flow has no shock, so the runs use no artificial viscosity
+/// (`SPH: viscosity_alpha{,_min,_max}: 0`), as SWIFT's ZeldovichPancake examples do (minimal
+/// SPH, α_visc = 0; swift-mhd-notes §3). With SPHENIX's switch on, α saturates at α_max in the
+/// cold converging layers (S/(c_s² + S) → 1 as c_s → 0) and heats them from 0.1 K to ~10⁶ K
+/// (mean relative T error 6.7e6 at 12³) while x, v and ρ change by < 2 %. What remains is
+/// resolution: with 12–24 lattice planes per wavelength the kernel (support ≈ 2.4 spacings)
+/// spans the whole inner pancake and the SPH density under-estimates the 5 ρ̄ peak (measured
+/// ρ_max/ρ̄ = 4.0 at 12³, 4.9 at 16³). The gates are those of the 12³ quick rung with
+/// 1.35–2× margin (measured, mesh 24: x 3.2e-2, v 0.149, ρ 0.140, T 8.1e-2, B_y 0.125,
+/// B_x 0.072; 16³: x 1.9e-2, v 0.098, ρ 0.111, T 5.9e-2; deterministic lattice set-up);
 /// they fail for wrong a-factors or growth (a run stopped at z = 2.5, A = 0.57 instead of
-/// 0.8, would be off by ≈ 0.29 × ⟨|sin kq|⟩ ≈ 0.18 of the displacement amplitude in x). T is reported (mean and median) but not gated: the viscous heating
-/// makes its mean meaningless at these resolutions (docs/validation.md).
+/// 0.8, would be off by ≈ 0.29 × ⟨|sin kq|⟩ ≈ 0.18 of the displacement amplitude in x) and
+/// for any heating of the adiabatic flow (T gate 0.15: viscous heating gives ~10⁶).
 fn zeldovich_pass(norms: &[(String, f64)]) -> bool {
     let get = |k: &str| norms.iter().find(|(n, _)| n == k).map(|p| p.1);
-    let lim = [("hydro_L1_x", 0.05), ("hydro_L1_v", 0.2), ("hydro_L1_rho", 0.25), ("mhd_L1_x", 0.05), ("mhd_L1_v", 0.2), ("mhd_L1_rho", 0.25), ("mhd_L1_By", 0.25), ("mhd_L1_Bx", 0.1)];
+    let lim = [("hydro_L1_x", 0.05), ("hydro_L1_v", 0.2), ("hydro_L1_rho", 0.25), ("hydro_L1_T", 0.15), ("mhd_L1_x", 0.05), ("mhd_L1_v", 0.2), ("mhd_L1_rho", 0.25), ("mhd_L1_T", 0.15), ("mhd_L1_By", 0.25), ("mhd_L1_Bx", 0.1)];
     lim.iter().all(|(k, l)| get(k).is_some_and(|v| v.is_finite() && v < *l))
 }
 
@@ -336,7 +339,7 @@ TimeIntegration: {{ time_begin: 0.0, time_end: 1.0, dt_min: 1.0e-10, dt_max: 1.0
 Snapshots: {{ basename: zeldovich, scale_factor_first: {a_end:.12e}, delta_time: 1.5 }}
 Statistics: {{ scale_factor_first: {a_i:.12e}, delta_time: 1.05 }}
 {grav}
-SPH: {{ resolution_eta: 1.2348, CFL_condition: 0.1, adiabatic_index: 1.6666666667, minimal_temperature: 0.0 }}
+SPH: {{ resolution_eta: 1.2348, CFL_condition: 0.1, adiabatic_index: 1.6666666667, minimal_temperature: 0.0, viscosity_alpha: 0.0, viscosity_alpha_max: 0.0, viscosity_alpha_min: 0.0 }}
 {mhd_section}
 InitialConditions: {{ problem: zeldovich, resolution: {n}, periodic: 1 }}
 Schemes: {{ kernel: wendland-C2, {mhd_schemes}gravity: treepm }}

@@ -46,6 +46,11 @@ fn zeldovich_quick() {
     for k in ["hydro_L1_x", "hydro_L1_rho", "mhd_L1_v", "mhd_L1_By", "mhd_L1_Bx"] {
         norm(&r, k);
     }
+    // The adiabatic temperature profile (no viscous heating of the converging layers):
+    // measured 8.1e-2 at 12³ (SPHENIX's saturated α gives 6.7e6); gated at 0.15.
+    for k in ["hydro_L1_T", "mhd_L1_T"] {
+        assert!(norm(&r, k) < 0.15, "{k} = {}", norm(&r, k));
+    }
 }
 
 #[test]

@@ -698,9 +698,20 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 gas.lap_u[i] = o.lap_u;
                 gas.v_sig[i] = o.v_sig;
                 gas.alpha_visc_max_ngb[i] = o.alpha_visc_max_ngb;
-                gas.balsara[i] = switches::balsara(o.div_v, o.curl_v, gas.sound_speed[i], gas.h[i]);
-                gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, gas.sound_speed[i], o.v_sig, o.v_sig_cd, hsup, gas.h[i], dt_alpha);
-                gas.alpha_diff[i] = switches::diffusion_alpha(&hp, gas.alpha_diff[i], o.lap_u, gas.u[i], o.v_sig, hsup, o.alpha_visc_max_ngb, dt_alpha);
+                // The switches work in physical units, as SWIFT's SPHENIX `hydro_prepare_force`
+                // does: ∇·v (with the Hubble flow), ∇×v and dt_alpha are physical already; the
+                // smoothing length and support become a h, the sound and signal speeds
+                // a^{−3(γ−1)/2} c (`a_factor_sound_speed`), and the conduction source
+                // β H ∇²u/√u of the comoving u and ∇² takes a^{−1} a^{−3(γ−1)/2}. In a static
+                // box every factor is exactly 1. (Before session 6 the comoving H and internal c
+                // entered with the physical d(∇·v)/dt: S/c² was a⁻⁴ too large for γ = 5/3 and
+                // α saturated at α_max in every converging cosmological flow.)
+                let (a_c, fss) = (self.ctx.a, self.ctx.a_factor_sound_speed);
+                let (h_p, hsup_p, c_p) = (a_c * gas.h[i], a_c * hsup, fss * gas.sound_speed[i]);
+                let (v_sig_p, v_sig_cd_p, lap_u_p) = (fss * o.v_sig, fss * o.v_sig_cd, o.lap_u * fss / a_c);
+                gas.balsara[i] = switches::balsara(o.div_v, o.curl_v, c_p, h_p);
+                gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, c_p, v_sig_p, v_sig_cd_p, hsup_p, h_p, dt_alpha);
+                gas.alpha_diff[i] = switches::diffusion_alpha(&hp, gas.alpha_diff[i], lap_u_p, gas.u[i], v_sig_p, hsup_p, o.alpha_visc_max_ngb, dt_alpha);
                 if let Some(m) = mhd.as_mut() {
                     self.scheme.end_gradient(gas, m, i, o.mhd, &self.ctx);
                 }

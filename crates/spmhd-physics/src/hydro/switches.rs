@@ -36,9 +36,8 @@ pub fn balsara(div_v: f64, curl_v: f64, c: f64, h: f64) -> f64 {
 /// The match on the switch is per particle (outside the pair loops); `Sphenix` ignores the
 /// two signal speeds and gives the SPHENIX result bit for bit.
 ///
-/// With cosmology the engine passes the comoving H and the internal sound speed / signal
-/// speeds, while d(∇·v)/dt is physical; SWIFT's SPHENIX converts H and c to physical (a H,
-/// a^{−3(γ−1)/2} c) first (docs/validation.md, issue 4 findings).
+/// Every argument is physical: with cosmology the engine converts the support, h and the
+/// speeds first (a H, a^{−3(γ−1)/2} c), as SWIFT's SPHENIX does.
 #[allow(clippy::too_many_arguments)]
 pub fn viscosity_alpha(p: &HydroParams, alpha: f64, div_v: f64, div_v_prev: f64, curl_v: f64, c: f64, v_sig: f64, v_sig_cd: f64, h_support: f64, h: f64, dt: f64) -> f64 {
     let b = balsara(div_v, curl_v, c, h);
