@@ -223,6 +223,9 @@ impl SelfGravity for TreeGravity {
     fn eta(&self) -> f64 {
         self.solver.params().eta
     }
+    fn treepm_seconds(&self) -> Option<[f64; 3]> {
+        self.box_size.map(|_| self.solver.treepm_seconds())
+    }
 }
 
 /// The gravity solver the configuration selects (`None` for `Schemes:gravity: none`).
@@ -630,8 +633,7 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
     summary.final_time = engine.time();
     summary.wakeups = engine.state.wakeups;
     summary.phase_timers = engine.timers.summary();
-    if engine.gravity.is_some() {
-        let [b, w, m] = spmhd_physics::gravity::timing::seconds();
+    if let Some([b, w, m]) = engine.gravity.as_ref().and_then(|g| g.treepm_seconds()) {
         summary.phase_timers += &format!(" [gravity: tree build {b:.2} s, tree walk {w:.2} s, mesh {m:.2} s]");
     }
     Ok(summary)

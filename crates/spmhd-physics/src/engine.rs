@@ -63,6 +63,10 @@ pub trait SelfGravity: Send + Sync {
     fn softening(&self, gas: bool, a: f64) -> f64;
     /// SWIFT's `Gravity:eta` in Δt = √(2η ε_phys / |a_phys|).
     fn eta(&self) -> f64;
+    /// Seconds spent so far in (tree build, tree walk, mesh), for solvers that split them.
+    fn treepm_seconds(&self) -> Option<[f64; 3]> {
+        None
+    }
 }
 
 /// Everything needed to resume a run bit-identically (written to restart files).
@@ -542,7 +546,9 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             if !all.is_empty() {
                 self.compute_forces(&all, true)?;
             }
+            let t0 = Instant::now();
             self.compute_gravity(&all, &all_dm, &all_stars)?;
+            self.timers.add(Phase::Gravity, t0);
             if !all.is_empty() {
                 self.assign_steps(&all)?;
             }

@@ -251,12 +251,20 @@ pub struct GravityResult {
 pub struct GravitySolver {
     params: GravityParams,
     mesh: Mutex<Option<Arc<pm::PmMesh>>>,
+    /// Cumulative wall time of the TreePM parts (tree build, tree walk, mesh) of this solver,
+    /// in nanoseconds, for `spmhd run`'s cost breakdown ([`GravitySolver::treepm_seconds`]).
+    treepm_nanos: [std::sync::atomic::AtomicU64; 3],
 }
 
 impl GravitySolver {
     pub fn new(params: GravityParams) -> Result<Self, GravityError> {
         params.validate()?;
-        Ok(Self { params, mesh: Mutex::new(None) })
+        Ok(Self { params, mesh: Mutex::new(None), treepm_nanos: Default::default() })
+    }
+
+    /// Seconds this solver spent in (tree build, tree walk, mesh) of periodic TreePM solves.
+    pub fn treepm_seconds(&self) -> [f64; 3] {
+        self.treepm_nanos.each_ref().map(|n| n.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9)
     }
 
     pub fn params(&self) -> &GravityParams {
@@ -331,7 +339,9 @@ impl GravitySolver {
                 let short = tree.accelerations(x, h, active, &split, r_cut, mac, a_est);
                 let t2 = std::time::Instant::now();
                 let (long_a, long_p) = mesh.accelerations(x, m, active, 1.0);
-                timing::book(t0, t1, t2);
+                for (slot, d) in self.treepm_nanos.iter().zip([t1 - t0, t2 - t1, t2.elapsed()]) {
+                    slot.fetch_add(d.as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
+                }
                 // Potential constants of the split (see `ewald`): the mesh misses the mean of
                 // the short-range kernel, −4π r_s²/V per unit mass, and contains the particle's
                 // own long-range self-term −1/(√π r_s), which is not part of φ.
@@ -354,23 +364,6 @@ impl GravitySolver {
                 GravityResult { acc: res.iter().map(|r| r.0).collect(), pot: res.iter().map(|r| r.1).collect() }
             }
         }
-    }
-}
-
-/// Cumulative wall time of the TreePM parts (tree build, tree walk, mesh), for `spmhd run`'s
-/// cost breakdown.
-pub mod timing {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    use std::time::Instant;
-    static NANOS: [AtomicU64; 3] = [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)];
-    pub(super) fn book(t0: Instant, t1: Instant, t2: Instant) {
-        NANOS[0].fetch_add((t1 - t0).as_nanos() as u64, Ordering::Relaxed);
-        NANOS[1].fetch_add((t2 - t1).as_nanos() as u64, Ordering::Relaxed);
-        NANOS[2].fetch_add(t2.elapsed().as_nanos() as u64, Ordering::Relaxed);
-    }
-    /// (tree build, tree walk, mesh) seconds since the process started.
-    pub fn seconds() -> [f64; 3] {
-        [0, 1, 2].map(|k| NANOS[k].load(Ordering::Relaxed) as f64 * 1e-9)
     }
 }
 

@@ -35,7 +35,12 @@ pub fn approach_mu(dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
 /// (SWIFT `signal_velocity.h`, notes §1.5); c = c_ms with MHD.
 #[inline(always)]
 pub fn signal_velocity(ci: f64, cj: f64, dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
-    let mu = approach_mu(dvdr, r, ctx);
+    signal_velocity_mu(ci, cj, approach_mu(dvdr, r, ctx), ctx)
+}
+
+/// [`signal_velocity`] for an already computed μ_ij ([`approach_mu`]).
+#[inline(always)]
+pub fn signal_velocity_mu(ci: f64, cj: f64, mu: f64, ctx: &LoopCtx) -> f64 {
     ci + cj - ctx.visc_beta * mu
 }
 
@@ -77,7 +82,7 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
                 let dv = vi - gas.v[j];
                 let dvdr = dv.dot(&dx);
                 let mu = approach_mu(dvdr, r, ctx);
-                out.v_sig = out.v_sig.max(c_fast[i] + c_fast[j] - ctx.visc_beta * mu);
+                out.v_sig = out.v_sig.max(signal_velocity_mu(c_fast[i], c_fast[j], mu, ctx));
                 out.v_sig_cd = out.v_sig_cd.max(signal_velocity_cd(c_fast[i], c_fast[j], mu));
                 out.alpha_visc_max_ngb = out.alpha_visc_max_ngb.max(gas.alpha_visc[j]);
                 out.min_ngb_bin = out.min_ngb_bin.min(gas.time.bin[j]);
