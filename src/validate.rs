@@ -248,12 +248,27 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
             let l1_rho = analytic::l1_binned(&x, &rho, ex(0), bins, range);
             let l1_v = analytic::l1_binned(&x, &vx, ex(1), bins, range);
             let l1_p = analytic::l1_binned(&x, &p, ex(2), bins, range);
+            // Per-particle L1 (Price 2012; the measure of Phantom's shock-tube convergence
+            // plots): no bin-width floor, so the order is not capped at high resolution by
+            // the fixed 64 bins above (a bin straddling a jump of Δq errs by ~Δq/2 whatever
+            // the resolution: ≈ 2e-3 in ρ from the contact and shock together).
+            let l1p_rho = analytic::l1_particles_in_range(&x, &rho, ex(0), range);
+            let l1p_v = analytic::l1_particles_in_range(&x, &vx, ex(1), range);
+            let l1p_p = analytic::l1_particles_in_range(&x, &p, ex(2), range);
             let de = (o.last.e_tot - o.first.e_tot).abs() / o.first.e_tot;
             let xs: Vec<f64> = (0..400).map(|i| range.0 + (range.1 - range.0) * i as f64 / 399.0).collect();
             let exq: Vec<f64> = xs.iter().map(|&xx| ex(0)(xx)).collect();
             let sel: Vec<usize> = (0..x.len()).filter(|&i| x[i] > range.0 && x[i] < range.1).collect();
             Evaluation {
-                norms: vec![("L1_rho".into(), l1_rho), ("L1_vx".into(), l1_v), ("L1_P".into(), l1_p), ("energy_rel_error".into(), de)],
+                norms: vec![
+                    ("L1_rho".into(), l1_rho),
+                    ("L1_vx".into(), l1_v),
+                    ("L1_P".into(), l1_p),
+                    ("L1_rho_particles".into(), l1p_rho),
+                    ("L1_vx_particles".into(), l1p_v),
+                    ("L1_P_particles".into(), l1p_p),
+                    ("energy_rel_error".into(), de),
+                ],
                 profile: Some(("x".into(), "density".into(), sel.iter().map(|&i| x[i]).collect(), sel.iter().map(|&i| rho[i]).collect(), xs, exq)),
                 extra_profiles: vec![],
                 pass: de < 1e-3 && l1_rho < 0.05,

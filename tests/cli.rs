@@ -193,6 +193,15 @@ fn missing_mandatory_keys_are_named() {
     let cfg = write(d, "nofile.yml", &ic_config("does-not-exist.hdf5", ""));
     fails(&["check-config", &cfg], d, &["InitialConditions:file_name", "does-not-exist.hdf5"]);
     fails(&["run", &cfg, "-o", "out"], d, &["does-not-exist.hdf5"]);
+    // The shock-tube section: a thin tube is accepted, too thin or on a non-tube problem is
+    // an error naming the key.
+    let thin = |w: &str, problem: &str| SOD.replace("{ problem: sod, resolution: 8 }", &format!("{{ problem: {problem}, resolution: 8, tube_width: {w} }}"));
+    let cfg = write(d, "thin.yml", &thin("4", "sod"));
+    ok(&["check-config", &cfg], d);
+    let cfg = write(d, "thin3.yml", &thin("3", "sod"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:tube_width", "at least 4"]);
+    let cfg = write(d, "thin-sedov.yml", &thin("4", "sedov"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:tube_width", "only to the shock tubes"]);
 }
 
 #[test]

@@ -346,6 +346,11 @@ pub struct InitialConditions {
     /// Resolution of the built-in scene (particles per unit length along x).
     #[serde(default)]
     pub resolution: Option<usize>,
+    /// Section of the built-in shock tubes (`sod`, `brio-wu`) in sparse BCC cells (default
+    /// ≈ 1/8 of the tube length, at least 4). A fixed 4 makes the cost linear in
+    /// `resolution`, for convergence ladders in the 1-D spacing.
+    #[serde(default)]
+    pub tube_width: Option<usize>,
     #[serde(default = "yes", deserialize_with = "flag")]
     pub periodic: bool,
     #[serde(default, deserialize_with = "flag")]

@@ -492,6 +492,13 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         Ok(())
     }
 
+    /// Physical CFL time-step of gas particle `i` (SWIFT `hydro_compute_timestep`):
+    /// Δt = 2 γ_K C_CFL a h / (a_c v_sig), with the physical h = a h_c and signal speed
+    /// a_c v_sig,c (a_c = a^{−3(γ−1)/2}).
+    pub(crate) fn dt_cfl(&self, gas: &spmhd_core::particles::Gas, i: usize) -> f64 {
+        2.0 * K::GAMMA[2] * self.integ.cfl * self.ctx.a * gas.h[i] / (self.ctx.a_factor_sound_speed * gas.v_sig[i]).max(1e-300)
+    }
+
     /// Physical gravity time-step of a particle with comoving acceleration `acc` and comoving
     /// softening `eps` (SWIFT `gravity_compute_timestep_self`).
     fn grav_dt(&self, acc: &Vec3, gas: bool) -> f64 {
@@ -798,11 +805,10 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 let dt = match self.integ.fixed_dt {
                     Some(dt) => dt,
                     None => {
-                        // Physical time steps (SWIFT `hydro_compute_timestep`): the CFL uses
-                        // the physical h = a h_c and sound speeds c = a_c c_c; dh/dt is per
+                        // Physical time steps: the CFL ([`Self::dt_cfl`]); dh/dt is per
                         // unit drift factor, so a physical Δt corresponds to a² × that.
                         let a = self.ctx.a;
-                        let dt_cfl = 2.0 * K::GAMMA[2] * self.integ.cfl * a * gas.h[i] / (self.ctx.a_factor_sound_speed * gas.v_sig[i]).max(1e-300);
+                        let dt_cfl = self.dt_cfl(gas, i);
                         let dt_h = if gas.dh_dt[i] != 0.0 { (self.hydro.log_max_h_change * gas.h[i] / gas.dh_dt[i]).abs() * a * a } else { f64::INFINITY };
                         let dt_mhd = self.scheme.timestep(gas, m, i, &self.ctx);
                         let dt_grav = self.grav_dt(&gas.a_grav[i], true);

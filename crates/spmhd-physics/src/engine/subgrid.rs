@@ -521,7 +521,8 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let gas = &mut self.state.particles.gas;
             let c = self.hydro.sound_speed(gas.u[j]);
             gas.v_sig[j] = gas.v_sig[j].max(2.0 * c);
-            let dt_phys = 2.0 * K::GAMMA[2] * self.integ.cfl * self.ctx.a * gas.h[j] / (self.ctx.a_factor_sound_speed * gas.v_sig[j]).max(1e-300);
+            let gas = &self.state.particles.gas;
+            let dt_phys = self.dt_cfl(gas, j);
             let dt = self.expansion.timeline_step(dt_phys, time).min(self.integ.dt_max);
             sync.push((j, tl.bin_for(dt).min(gas.time.bin[j]).max(1)));
         }

@@ -31,14 +31,22 @@ pub(crate) struct TubeState {
     pub b: Vec3,
 }
 
+/// Smallest tube section in sparse BCC cells: the periodic section must hold two kernel
+/// supports of the sparse gas (cubic spline at η = 1.2348: support 1.96 cells; quintic at
+/// η = 1.3663: 2.17 cells, so 4 cells is the minimum-image limit for both within a margin
+/// the neighbour search checks).
+pub const TUBE_MIN_WIDTH_CELLS: usize = 4;
+
 /// Cell counts of the tube: (dense cells per unit length, sparse cells across the section).
-pub(crate) fn tube_cells(resolution: usize) -> (usize, usize) {
+/// `width` overrides the section (`InitialConditions:tube_width`, sparse cells); by default it
+/// is ≈ 1/8 of the tube length and at least [`TUBE_MIN_WIDTH_CELLS`].
+pub(crate) fn tube_cells(resolution: usize, width: Option<usize>) -> (usize, usize) {
     // Dense cells per unit length: even, so that the sparse lattice (cells twice as large) has
     // an integer number of cells in its unit-length region too.
     let c_dense = 2 * ((resolution as f64 / (2.0 * 2f64.cbrt())).round() as usize).max(2);
     let c_sparse = c_dense / 2;
     // Cross-section: ≈ 1/8 of the tube length, at least 4 sparse cells.
-    let k_sparse = ((0.25 * c_sparse as f64).round() as usize).max(4);
+    let k_sparse = width.unwrap_or(((0.25 * c_sparse as f64).round() as usize).max(TUBE_MIN_WIDTH_CELLS));
     (c_dense, k_sparse)
 }
 
@@ -47,6 +55,7 @@ pub(crate) fn tube_cells(resolution: usize) -> (usize, usize) {
 /// particle masses, so `dense.rho / sparse.rho` must be 8.
 pub(crate) fn tube(
     resolution: usize,
+    width: Option<usize>,
     dense: TubeState,
     sparse: TubeState,
     gamma: f64,
@@ -58,7 +67,7 @@ pub(crate) fn tube(
         (dense.rho / sparse.rho - 8.0).abs() < 1e-12,
         "equal-mass tube needs a density ratio of 8 (2x spacing per dimension)"
     );
-    let (c_dense, k_sparse) = tube_cells(resolution);
+    let (c_dense, k_sparse) = tube_cells(resolution, width);
     let c_sparse = c_dense / 2;
     let w = k_sparse as f64 / c_sparse as f64;
     let size = Vec3::new(TUBE_LENGTH, w, w);
@@ -93,10 +102,17 @@ pub(crate) fn tube(
 /// fastest signals — rarefaction head c_L = 1.291, shock 1.844 — travel < 0.37 by t = 0.2; the
 /// two mirrored fans first meet at t = 0.27 (the shocks, half-way through the sparse gas).
 pub fn sod(resolution: usize) -> Scene {
+    sod_tube(resolution, None)
+}
+
+/// [`sod`] with the tube section set to `width` sparse cells (`None`: the default ≈ W/8). A
+/// thin section (4 cells) makes the cost linear in the resolution, for convergence ladders in
+/// the 1-D spacing.
+pub fn sod_tube(resolution: usize, width: Option<usize>) -> Scene {
     let gamma = 5.0 / 3.0;
     let dense = TubeState { rho: 1.0, p: 1.0, v: Vec3::zeros(), b: Vec3::zeros() };
     let sparse = TubeState { rho: 0.125, p: 0.1, v: Vec3::zeros(), b: Vec3::zeros() };
-    tube(resolution, dense, sparse, gamma, 0.2, "sod", false)
+    tube(resolution, width, dense, sparse, gamma, 0.2, "sod", false)
 }
 
 // ---------------------------------------------------------------------------------------------

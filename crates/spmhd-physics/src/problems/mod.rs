@@ -29,8 +29,8 @@ pub mod operator;
 mod tests;
 
 pub use cosmo::{dark_matter_box, evrard, zeldovich_pancake, PancakeField, PancakeParams};
-pub use hydro::{gresho, noh, sedov, sod};
-pub use mhd::{alfven, brio_wu, current_loop, mhd_blast, monopole, orszag_tang, rotor};
+pub use hydro::{gresho, noh, sedov, sod, sod_tube, TUBE_MIN_WIDTH_CELLS};
+pub use mhd::{alfven, brio_wu, brio_wu_tube, current_loop, mhd_blast, monopole, orszag_tang, rotor};
 pub use operator::{density_contrast, static_low_beta, thesis_monopole};
 
 use crate::scene::Scene;
@@ -234,19 +234,43 @@ pub const COSMO_PROBLEMS: &[ProblemInfo] = &[ProblemInfo {
     quick_resolution: 16,
 }];
 
+/// Geometry options of the built-in problems beyond the resolution
+/// (`InitialConditions:` keys).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ProblemOptions {
+    /// Section of the shock tubes (`sod`, `brio-wu`) in sparse BCC cells
+    /// (`InitialConditions:tube_width`); `None` = ≈ 1/8 of the tube length, at least 4.
+    pub tube_width: Option<usize>,
+}
+
 /// Builds the named problem at `resolution` (see the module docs; per-problem details in
 /// [`PROBLEMS`]). Unknown names give an error listing every problem and the closest match.
 pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
+    build_with(name, resolution, &ProblemOptions::default())
+}
+
+/// [`build`] with geometry options; an option the problem does not have is an error.
+pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Result<Scene, String> {
     if resolution < 2 {
         return Err(format!("resolution must be at least 2 (got {resolution})"));
     }
     let key = name.trim().to_ascii_lowercase().replace('_', "-");
+    if let Some(w) = opts.tube_width {
+        if !matches!(key.as_str(), "sod" | "brio-wu") {
+            return Err(format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width"));
+        }
+        if w < TUBE_MIN_WIDTH_CELLS {
+            return Err(format!(
+                "tube_width = {w} sparse cells is too thin: the periodic section must hold two kernel supports; use at least {TUBE_MIN_WIDTH_CELLS}"
+            ));
+        }
+    }
     let scene = match key.as_str() {
-        "sod" => sod(resolution),
+        "sod" => sod_tube(resolution, opts.tube_width),
         "sedov" => sedov(resolution),
         "noh" => noh(resolution),
         "gresho" => gresho(resolution),
-        "brio-wu" => brio_wu(resolution),
+        "brio-wu" => brio_wu_tube(resolution, opts.tube_width),
         "alfven" | "alfven-vp" => alfven(resolution),
         "orszag-tang" | "orszag-tang-vp" => orszag_tang(resolution),
         "current-loop" => current_loop(resolution),

@@ -221,10 +221,41 @@ fn shock_tubes_have_documented_interfaces_and_states() {
             assert_eq!(gamma, 5.0 / 3.0);
         }
         // No particle pair across the interfaces closer than 0.8 of the dense nearest-neighbour distance.
-        let a_dense = 1.0 / tube_cells(24).0 as f64;
+        let a_dense = 1.0 / tube_cells(24, None).0 as f64;
         let smin = min_periodic_spacing(&g.x, s.domain.size, a_dense);
         assert!(smin > 0.8 * crate::ics::LatticeKind::Bcc.nearest_neighbour(a_dense), "min spacing {smin}");
     }
+}
+
+#[test]
+fn thin_shock_tubes_keep_the_states_and_shrink_the_section() {
+    // A 4-cell section at resolution 96: same spacing along x and the same masses as the
+    // default (10-cell) section, cost ∝ section area.
+    let wide = sod_tube(96, None);
+    let thin = build_with("sod", 96, &ProblemOptions { tube_width: Some(4) }).unwrap();
+    let (c_dense, k_default) = tube_cells(96, None);
+    assert_eq!(k_default, 10);
+    let w = 4.0 / (c_dense / 2) as f64;
+    assert!((thin.domain.size.y - w).abs() < 1e-12 && (thin.domain.size.z - w).abs() < 1e-12, "{:?}", thin.domain.size);
+    let ratio = wide.particles.gas.len() as f64 / thin.particles.gas.len() as f64;
+    assert!((ratio - (10.0f64 / 4.0).powi(2)).abs() < 1e-9, "particle ratio {ratio}");
+    assert_eq!(wide.particles.gas.mass[0], thin.particles.gas.mass[0]);
+    // The mean density of each state is unchanged: dense 1, sparse 0.125.
+    for s in [&wide, &thin] {
+        let vol_dense = 1.0 * s.domain.size.y * s.domain.size.z;
+        let m_dense = mass_where(s, |x| (TUBE_DENSE_REGION.0..TUBE_DENSE_REGION.1).contains(&x.x));
+        assert!((m_dense / vol_dense - 1.0).abs() < 1e-12);
+        let m_sparse = mass_where(s, |x| !(TUBE_DENSE_REGION.0..TUBE_DENSE_REGION.1).contains(&x.x));
+        assert!((m_sparse / vol_dense - 0.125).abs() < 1e-12);
+    }
+    // Brio–Wu takes the same option; too thin a section and non-tube problems are errors
+    // naming the key's fix.
+    let bw = build_with("brio-wu", 48, &ProblemOptions { tube_width: Some(4) }).unwrap();
+    assert!((bw.domain.size.y - 4.0 / (tube_cells(48, None).0 / 2) as f64).abs() < 1e-12);
+    let e = build_with("sod", 96, &ProblemOptions { tube_width: Some(3) }).unwrap_err();
+    assert!(e.contains("at least 4"), "{e}");
+    let e = build_with("sedov", 16, &ProblemOptions { tube_width: Some(4) }).unwrap_err();
+    assert!(e.contains("only to the shock tubes") && e.contains("InitialConditions:tube_width"), "{e}");
 }
 
 #[test]
