@@ -84,6 +84,8 @@ impl SchemeVisitor for Simulate<'_> {
         if self.keep_history {
             history.push(first.clone());
         }
+        // `initial_only` is fixed: the loop runs to the `finished` break below, or not at all.
+        #[allow(clippy::while_immutable_condition)]
         while !self.initial_only {
             let r = e.step()?;
             updates += r.active as u64;
@@ -255,6 +257,23 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
             let l1p_rho = analytic::l1_particles_in_range(&x, &rho, ex(0), range);
             let l1p_v = analytic::l1_particles_in_range(&x, &vx, ex(1), range);
             let l1p_p = analytic::l1_particles_in_range(&x, &p, ex(2), range);
+            // Layer-binned L1: bins one dense BCC cell wide (the cell count inferred from N and
+            // the volume, as for Brio–Wu), so each bin averages a lattice layer of the section
+            // (the transverse particle noise) and the bin-width floor falls with h like the
+            // error itself: the measure of the 1-D solution's convergence.
+            let n_dense = 8.0 / 9.0 * g.len() as f64 / (0.5 * o.domain.size.x * o.domain.size.y * o.domain.size.z);
+            let layers = (((range.1 - range.0) * (0.5 * n_dense).cbrt()).round() as usize).max(8);
+            // The lattice's SPH density differs from the nominal one by a resolution-independent
+            // factor s (cubic spline, η = 1.2348, BCC: s = 0.9931): both states start at
+            // (sρ, sP), whose exact solution is the nominal one with ρ, P × s and v unchanged
+            // (the Riemann problem is invariant under ρ, P → sρ, sP). Measured in the dense
+            // gas the waves have not reached, x ∈ (0.8, 1.2).
+            let s_lat = analytic::median_in_range(&x, &rho, (0.8, 1.2)).unwrap_or(f64::NAN);
+            let l1l_rho = analytic::l1_binned(&x, &rho, ex(0), layers, range);
+            let l1l_v = analytic::l1_binned(&x, &vx, ex(1), layers, range);
+            let l1l_p = analytic::l1_binned(&x, &p, ex(2), layers, range);
+            let l1l_rho_s = analytic::l1_binned(&x, &rho, |xx| s_lat * ex(0)(xx), layers, range);
+            let l1l_p_s = analytic::l1_binned(&x, &p, |xx| s_lat * ex(2)(xx), layers, range);
             let de = (o.last.e_tot - o.first.e_tot).abs() / o.first.e_tot;
             let xs: Vec<f64> = (0..400).map(|i| range.0 + (range.1 - range.0) * i as f64 / 399.0).collect();
             let exq: Vec<f64> = xs.iter().map(|&xx| ex(0)(xx)).collect();
@@ -267,6 +286,12 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
                     ("L1_rho_particles".into(), l1p_rho),
                     ("L1_vx_particles".into(), l1p_v),
                     ("L1_P_particles".into(), l1p_p),
+                    ("L1_rho_layers".into(), l1l_rho),
+                    ("L1_vx_layers".into(), l1l_v),
+                    ("L1_P_layers".into(), l1l_p),
+                    ("L1_rho_layers_lattice_states".into(), l1l_rho_s),
+                    ("L1_P_layers_lattice_states".into(), l1l_p_s),
+                    ("lattice_density_bias".into(), (1.0 - s_lat).abs()),
                     ("energy_rel_error".into(), de),
                 ],
                 profile: Some(("x".into(), "density".into(), sel.iter().map(|&i| x[i]).collect(), sel.iter().map(|&i| rho[i]).collect(), xs, exq)),

@@ -34,6 +34,32 @@ fn sod_quick() {
     quick("sod");
 }
 
+/// Sod's first-order criterion (issue 2) on thin tubes (`InitialConditions:tube_width: 4`,
+/// cost linear in the resolution): the layer-binned L1 errors of ρ (against the lattice's
+/// SPH states, see `validate.rs`) and of v_x fall at least as h^0.75 from resolution 48 to 192
+/// (measured: 0.82 and 0.83; the per-particle and 64-bin norms flatten at ≈ 0.5 because of
+/// the transverse noise, the lattice's 0.7 % density bias and the bins' fixed width).
+/// ≈ 4 min on one core: `cargo test --release --test validation_quick -- --ignored`.
+#[test]
+#[ignore = "heavier ladder (res 48-192, ~4 CPU-min); run with --ignored"]
+fn sod_thin_tube_converges() {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request {
+        problem: "sod".into(),
+        resolutions: vec![48, 96, 192],
+        quick: false,
+        output: tmp.path().to_path_buf(),
+        params: vec!["InitialConditions:tube_width=4".into()],
+    };
+    let report = run(&req).unwrap();
+    println!("{}", report.text);
+    for name in ["L1_rho_layers_lattice_states", "L1_vx_layers"] {
+        let pts: Vec<(usize, f64)> = report.norms.iter().filter(|(_, n, _)| n == name).map(|(r, _, v)| (*r, *v)).collect();
+        let order = spmhd::validate::convergence_order(&pts).unwrap();
+        assert!(order >= 0.75, "{name}: order {order:.2} < 0.75 ({pts:?})");
+    }
+}
+
 #[test]
 fn sedov_quick() {
     quick("sedov");

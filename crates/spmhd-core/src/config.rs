@@ -708,7 +708,9 @@ impl Config {
         Ok(cfg)
     }
 
-    /// Range checks that serde cannot express.
+    /// Range checks that serde cannot express. The negated comparisons (`!(x > 0.0)`) are
+    /// deliberate: they also reject NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |key: &str, reason: &str| Err(ConfigError::Invalid { key: key.into(), reason: reason.into() });
         if !(self.sph.resolution_eta > 0.0) {

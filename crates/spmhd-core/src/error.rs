@@ -36,7 +36,7 @@ pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     let mut best: Option<(&str, f64)> = None;
     for c in candidates {
         let s = strsim::jaro_winkler(&word.to_lowercase(), &c.to_lowercase());
-        if best.map_or(true, |(_, b)| s > b) {
+        if best.map(|(_, b)| s > b).unwrap_or(true) {
             best = Some((c, s));
         }
     }
