@@ -73,10 +73,8 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         let info = spmhd_physics::problems::info(name);
         let res = cfg.ics.resolution.or(info.map(|i| i.default_resolution)).unwrap_or(32);
         let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width };
-        let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| {
-            let key = if e.contains("tube_width") { "InitialConditions:tube_width" } else { "InitialConditions:problem" };
-            ConfigError::Invalid { key: key.into(), reason: e }
-        })?;
+        opts.check(name).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_width".into(), reason: e })?;
+        let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| ConfigError::Invalid { key: "InitialConditions:problem".into(), reason: e })?;
         if let Some(mu0) = cfg.constants.mu_0 {
             scene.mu_0 = mu0;
         }

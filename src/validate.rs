@@ -223,6 +223,15 @@ pub(crate) struct Rung {
     pub lines: Vec<String>,
 }
 
+/// Number density of the dense state of a shock tube (`problems::hydro::tube`: equal masses,
+/// 8:1 density, so the dense half of the volume holds 8/9 of the particles). Its cube root is
+/// the dense particles per unit length; sod and brio-wu bin by it.
+pub(crate) fn tube_dense_number_density(o: &Outcome) -> f64 {
+    let n = o.particles.gas.len().max(1) as f64;
+    let v = o.domain.size.x * o.domain.size.y * o.domain.size.z;
+    8.0 / 9.0 * n / (0.5 * v)
+}
+
 fn radial(o: &Outcome, centre: Vec3) -> Vec<f64> {
     o.particles.gas.x.iter().map(|x| o.domain.separation(x, &centre).norm()).collect()
 }
@@ -261,7 +270,7 @@ pub(crate) fn evaluate(problem: &str, o: &Outcome, gamma: f64) -> Evaluation {
             // the volume, as for Brio–Wu), so each bin averages a lattice layer of the section
             // (the transverse particle noise) and the bin-width floor falls with h like the
             // error itself: the measure of the 1-D solution's convergence.
-            let n_dense = 8.0 / 9.0 * g.len() as f64 / (0.5 * o.domain.size.x * o.domain.size.y * o.domain.size.z);
+            let n_dense = tube_dense_number_density(o);
             let layers = (((range.1 - range.0) * (0.5 * n_dense).cbrt()).round() as usize).max(8);
             // The lattice's SPH density differs from the nominal one by a resolution-independent
             // factor s (cubic spline, η = 1.2348, BCC: s = 0.9931): both states start at

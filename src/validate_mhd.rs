@@ -576,7 +576,8 @@ fn brio_wu(o: &Outcome) -> Eval {
     // L1 against the HLLD table over |ξ| < 0.45: binned (bins one dense spacing wide, so that
     // each holds several lattice planes' worth of particles) and per particle (the measure of
     // the Phantom baselines, SV §4.2: nx = 64 ↔ our resolution 128: ρ 1.55e-2, B_y 2.75e-2).
-    let n_per_len = dense_particles_per_length(o);
+    // Particles per unit length of the dense lattice.
+    let n_per_len = crate::validate::tube_dense_number_density(o).cbrt();
     let bins = ((0.9 * n_per_len).round() as usize).clamp(16, 400);
     let win = (-0.45, 0.45);
     let l1_rho = analytic::l1_binned(&xi, &rho, |x| reference("rho", x), bins, win);
@@ -630,15 +631,6 @@ fn brio_wu(o: &Outcome) -> Eval {
     }
 }
 
-/// Particles per unit length of the densest lattice (from the smallest h: h = η/n).
-fn dense_particles_per_length(o: &Outcome) -> f64 {
-    let g = &o.particles.gas;
-    let n = g.len().max(1) as f64;
-    let v = o.domain.size.x * o.domain.size.y * o.domain.size.z;
-    // Brio–Wu: the dense half (volume V/2) holds 8/9 of the particles.
-    let dense = 8.0 / 9.0 * n / (0.5 * v);
-    dense.cbrt()
-}
 
 fn mean_max(it: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut s, mut n, mut mx) = (0.0, 0usize, 0.0f64);

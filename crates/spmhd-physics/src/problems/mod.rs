@@ -249,22 +249,33 @@ pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
     build_with(name, resolution, &ProblemOptions::default())
 }
 
-/// [`build`] with geometry options; an option the problem does not have is an error.
+impl ProblemOptions {
+    /// Checks the options against problem `name`: an option the problem does not have, or a
+    /// tube section below [`TUBE_MIN_WIDTH_CELLS`], is an error (the message names the key).
+    pub fn check(&self, name: &str) -> Result<(), String> {
+        let key = name.trim().to_ascii_lowercase().replace('_', "-");
+        if let Some(w) = self.tube_width {
+            if !matches!(key.as_str(), "sod" | "brio-wu") {
+                return Err(format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width"));
+            }
+            if w < TUBE_MIN_WIDTH_CELLS {
+                return Err(format!(
+                    "tube_width = {w} sparse cells is too thin: the periodic section must hold two kernel supports; use at least {TUBE_MIN_WIDTH_CELLS}"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// [`build`] with geometry options; an option the problem does not have is an error
+/// ([`ProblemOptions::check`]).
 pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Result<Scene, String> {
     if resolution < 2 {
         return Err(format!("resolution must be at least 2 (got {resolution})"));
     }
+    opts.check(name)?;
     let key = name.trim().to_ascii_lowercase().replace('_', "-");
-    if let Some(w) = opts.tube_width {
-        if !matches!(key.as_str(), "sod" | "brio-wu") {
-            return Err(format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width"));
-        }
-        if w < TUBE_MIN_WIDTH_CELLS {
-            return Err(format!(
-                "tube_width = {w} sparse cells is too thin: the periodic section must hold two kernel supports; use at least {TUBE_MIN_WIDTH_CELLS}"
-            ));
-        }
-    }
     let scene = match key.as_str() {
         "sod" => sod_tube(resolution, opts.tube_width),
         "sedov" => sedov(resolution),
