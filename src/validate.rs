@@ -159,11 +159,12 @@ InternalUnitSystem: {{ UnitMass_in_cgs: 1, UnitLength_in_cgs: 1, UnitVelocity_in
 TimeIntegration: {{ time_begin: 0, time_end: {t_end}, dt_min: 1e-12, dt_max: 1e-2 }}
 Snapshots: {{ basename: {name}, delta_time: {t_end} }}
 Statistics: {{ delta_time: {t_end} }}
-SPH: {{ resolution_eta: {eta}, CFL_condition: 0.1, adiabatic_index: {g} }}
+SPH: {{ resolution_eta: {eta}, CFL_condition: 0.1, adiabatic_index: {g}{sph_extra} }}
 InitialConditions: {{ problem: {name}, resolution: {resolution} }}
 PhysicalConstants: {{ mu_0: 1.0 }}
 ",
-        g = scene.gamma
+        g = scene.gamma,
+        sph_extra = problem_sph_extra(name),
     );
     if info.mhd {
         y.push_str(
@@ -174,6 +175,21 @@ PhysicalConstants: {{ mu_0: 1.0 }}
         let _ = writeln!(y, "Schemes: {{ kernel: {kernel} }}");
     }
     Ok(y)
+}
+
+/// Problem-specific `SPH:` keys of the default parameter file.
+///
+/// `brio-wu` runs without the Balsara limiter, as Phantom runs its MHD shock tubes: the slow
+/// shock carries a tangential velocity jump (Δv_y ≈ 1.6 Δv_x), so |∇×v| > |∇·v| there and the
+/// limiter removes most of the viscosity. The under-dissipated jump is then only ~2 h wide, and
+/// across it the non-conservative tensile correction −B(∇·B)_sym injects y-momentum at a rate
+/// that does not shrink with h: the post-slow-shock v_x converges to −0.274 instead of −0.240
+/// (docs/validation.md, Brio–Wu). `-P SPH:balsara_limiter=true` gives SWIFT's SPHENIX again.
+fn problem_sph_extra(name: &str) -> &'static str {
+    match name {
+        "brio-wu" => ", balsara_limiter: false",
+        _ => "",
+    }
 }
 
 /// Problems with a validator, and their descriptions.

@@ -137,7 +137,9 @@ fn current_loop_quick() {
 /// compound wave and the slow shock are 2–3 smoothing lengths wide. The quick test checks what
 /// must hold at any resolution — finite fields, the undisturbed left state within 2 %, the
 /// divergence error far below Phantom's abort limit — and pins the L1 errors with 35 % margin
-/// over the measured values (ρ 4.47e-2, B_y 0.120) so a regression in the shock capturing fails.
+/// over the measured values (ρ 4.30e-2, B_y 0.117, with the problem's default
+/// `SPH:balsara_limiter: false`; 4.47e-2 / 0.120 with the limiter) so a regression in the shock
+/// capturing fails.
 #[test]
 fn brio_wu_quick() {
     let tmp = tempfile::tempdir().unwrap();

@@ -153,6 +153,14 @@ pub struct Sph {
     /// (eq. 13 with SWIFT's signal velocity).
     #[serde(default)]
     pub viscosity_switch: ViscositySwitch,
+    /// Balsara (1995) shear limiter B = |∇·v|/(|∇·v| + |∇×v|) in the viscosity switch and the
+    /// viscous force (not a SWIFT key; `true` is SWIFT's SPHENIX). `false` sets B = 1: in MHD
+    /// shocks with a tangential velocity jump (the Brio–Wu slow shock, Δv_y > Δv_x) the limiter
+    /// takes most of the viscosity away, and the under-dissipated jump is where the
+    /// non-conservative tensile correction breaks the Rankine–Hugoniot conditions
+    /// (docs/validation.md, Brio–Wu).
+    #[serde(default = "d_true")]
+    pub balsara_limiter: bool,
 }
 
 /// Which speed limits the viscosity switch (`SPH:viscosity_switch`).
@@ -197,6 +205,9 @@ fn d_alpha_max() -> f64 {
 }
 fn d_visc_len() -> f64 {
     0.05
+}
+fn d_true() -> bool {
+    true
 }
 fn d_one() -> f64 {
     1.0
@@ -789,6 +800,17 @@ InitialConditions: { problem: sod }
         assert!(c.mhd.unwrap().vp_smooth_b);
         let e = Config::from_yaml(&t, "t.yml", &["MHD:vp_smooth=true".into()]).unwrap_err().to_string();
         assert!(e.contains("did you mean `vp_smooth_b`"), "{e}");
+    }
+
+    #[test]
+    fn balsara_limiter_defaults_on_and_switches_off() {
+        assert!(Config::from_yaml(BASE, "t.yml", &[]).unwrap().sph.balsara_limiter);
+        let c = Config::from_yaml(BASE, "t.yml", &["SPH:balsara_limiter=false".into()]).unwrap();
+        assert!(!c.sph.balsara_limiter);
+        let e = Config::from_yaml(BASE, "t.yml", &["SPH:balsara_limiter=nope".into()]).unwrap_err().to_string();
+        assert!(e.contains("balsara_limiter"), "{e}");
+        let e = Config::from_yaml(BASE, "t.yml", &["SPH:balsara_limitr=false".into()]).unwrap_err().to_string();
+        assert!(e.contains("balsara_limiter"), "did-you-mean hint missing: {e}");
     }
 
     #[test]

@@ -31,6 +31,8 @@ pub struct HydroParams {
     pub alpha_diff_min: f64,
     /// Speed in the viscosity switch's denominator (`SPH:viscosity_switch`).
     pub visc_switch: ViscositySwitch,
+    /// Whether the Balsara limiter multiplies the viscosity (`SPH:balsara_limiter`).
+    pub balsara: bool,
     /// Minimal specific internal energy (from `SPH:minimal_temperature`).
     pub u_min: f64,
 }
@@ -55,6 +57,7 @@ impl HydroParams {
             alpha_diff_max: s.diffusion_alpha_max,
             alpha_diff_min: s.diffusion_alpha_min,
             visc_switch: s.viscosity_switch,
+            balsara: s.balsara_limiter,
             u_min,
         }
     }

@@ -40,7 +40,7 @@ pub fn balsara(div_v: f64, curl_v: f64, c: f64, h: f64) -> f64 {
 /// speeds first (a H, a^{−3(γ−1)/2} c), as SWIFT's SPHENIX does.
 #[allow(clippy::too_many_arguments)]
 pub fn viscosity_alpha(p: &HydroParams, alpha: f64, div_v: f64, div_v_prev: f64, curl_v: f64, c: f64, v_sig: f64, v_sig_cd: f64, h_support: f64, h: f64, dt: f64) -> f64 {
-    let b = balsara(div_v, curl_v, c, h);
+    let b = if p.balsara { balsara(div_v, curl_v, c, h) } else { 1.0 };
     let ddivv_dt = if dt > 0.0 { (div_v - div_v_prev) / dt } else { 0.0 };
     let s = if div_v < 0.0 { b * h_support * h_support * (-ddivv_dt).max(0.0) } else { 0.0 };
     // The speed in the denominator and the decay rate (a plain match per particle).
@@ -97,6 +97,7 @@ mod tests {
             alpha_diff_max: 1.0,
             alpha_diff_min: 0.0,
             visc_switch: switch,
+            balsara: true,
             u_min: 0.0,
         }
     }
@@ -144,6 +145,24 @@ mod tests {
             let got = viscosity_alpha(&p, alpha, div_v, prev, curl, c, 321.0, 123.0, hs, h, dt);
             assert_eq!(got.to_bits(), want.clamp(p.alpha_visc_min, p.alpha_visc_max).to_bits());
         }
+    }
+
+    #[test]
+    fn switches_without_the_balsara_limiter_a_sheared_shock_keeps_its_viscosity() {
+        // A compressing particle with ∇×v = 3|∇·v| (the Brio–Wu slow shock has Δv_y ≈ 1.6 Δv_x):
+        // the limiter scales S by B = 1/4; without it S is the bare H² |d(∇·v)/dt|.
+        let mut p = params(ViscositySwitch::Sphenix);
+        let (alpha, div_v, prev, curl, c, h, dt) = (0.0, -0.5, -0.45, 1.5, 0.5, 0.02, 1e-3);
+        let hs = 1.825742 * h;
+        let s_bare = hs * hs * (div_v - prev) / -dt;
+        let with = viscosity_alpha(&p, alpha, div_v, prev, curl, c, 0.0, 0.0, hs, h, dt);
+        let b = balsara(div_v, curl, c, h);
+        assert!((b - 0.25).abs() < 1e-3, "{b}");
+        assert!((with - p.alpha_visc_max * b * s_bare / (c * c + b * s_bare)).abs() < 1e-15, "{with}");
+        p.balsara = false;
+        let without = viscosity_alpha(&p, alpha, div_v, prev, curl, c, 0.0, 0.0, hs, h, dt);
+        assert!((without - p.alpha_visc_max * s_bare / (c * c + s_bare)).abs() < 1e-15, "{without}");
+        assert!(without > 2.0 * with, "{without} vs {with}");
     }
 
     #[test]
