@@ -45,10 +45,17 @@ fn sums<K: Kernel>(r2s: &[(f64, f64)], h: f64) -> (f64, f64, f64, f64, u32) {
     (n, dn, rho, drho, cnt)
 }
 
+/// Reach of the density gather in units of the particle's current support. 1.1 instead of the
+/// earlier 1.3 halves the candidates walked per iteration (105 → about 65 for 47 neighbours;
+/// docs/performance.md, hotspot 2) at the cost of a regather when h grows by more than 10 %.
+pub const GATHER_REACH: f64 = 1.1;
+
 /// Solves for h_i and computes ρ_i and f_i for every particle in `active`.
 ///
 /// Each particle iterates independently (in parallel) on a list of candidate neighbours
-/// gathered once within 1.3× its current support; the list is regathered if h outgrows it.
+/// gathered once within [`GATHER_REACH`]× its current support; the list is regathered if h
+/// outgrows it. The sums over r < H visit the same neighbours for any reach ≥ 1; only their
+/// order, and so the round-off of h, ρ and f (1e-15 relative in the Sod quick norms), depends on it.
 pub fn density<K: Kernel>(
     grid: &CellGrid,
     x: &[Vec3],
@@ -66,7 +73,7 @@ pub fn density<K: Kernel>(
             if !(h > 0.0) || !h.is_finite() {
                 h = p.h_max.min(1.0);
             }
-            let mut reach = 1.3 * K::GAMMA[2] * h;
+            let mut reach = GATHER_REACH * K::GAMMA[2] * h;
             let gather = |buf: &mut Vec<(f64, f64)>, reach: f64| {
                 buf.clear();
                 grid.for_each_within(x, &xi, reach, |j, _, r2| buf.push((r2, mass[j])));
@@ -79,7 +86,7 @@ pub fn density<K: Kernel>(
             while it < p.max_iterations {
                 it += 1;
                 if K::GAMMA[2] * h > reach {
-                    reach = 1.3 * K::GAMMA[2] * h;
+                    reach = GATHER_REACH * K::GAMMA[2] * h;
                     gather(buf, reach);
                 }
                 let (n, dn, _, _, _) = sums::<K>(buf, h);
@@ -116,7 +123,7 @@ pub fn density<K: Kernel>(
                 }
             }
             if K::GAMMA[2] * h > reach {
-                gather(buf, 1.3 * K::GAMMA[2] * h);
+                gather(buf, GATHER_REACH * K::GAMMA[2] * h);
             }
             let (n, _, rho, drho, cnt) = sums::<K>(buf, h);
             let omega = 1.0 + h / (3.0 * rho) * drho;
