@@ -262,7 +262,7 @@ pub struct NeighbourStats {
     pub gather: f64,
     /// r < max(H_i, H_j) (the pairs the gradient and force loops visit).
     pub mutual: f64,
-    /// Candidates the density loop gathers once, within 1.3 H_guess (incl. self).
+    /// Candidates the density loop gathers once, within GATHER_REACH × H_guess (incl. self).
     pub density_candidates: f64,
     /// Σ_i of the counts, for exact interaction totals.
     pub total_gather: u64,
@@ -360,7 +360,7 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
                     }
                 });
                 let mut c = 0u64;
-                self.grid_guess.for_each_within(x, &x[i], 1.3 * K::GAMMA[2] * self.h_guess[i], |_, _, _| c += 1);
+                self.grid_guess.for_each_within(x, &x[i], spmhd_physics::hydro::density::GATHER_REACH * K::GAMMA[2] * self.h_guess[i], |_, _, _| c += 1);
                 (g, m, c)
             })
             .collect();
