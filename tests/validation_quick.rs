@@ -156,6 +156,32 @@ fn brio_wu_quick() {
     assert!(norm(&r, "energy_rel_change").abs() < 3e-2, "{}", r.text);
 }
 
+/// The Brio–Wu slow shock with and without the Balsara limiter (docs/validation.md, Brio–Wu,
+/// session 8), res 256 on a thin tube (29,376 particles). The problem's default
+/// (`SPH:balsara_limiter: false`) keeps the state behind the right slow shock within 4 % in all
+/// five quantities (measured: worst 2.0 %, v_x −0.235 against −0.240; v_x and v_y magnify a
+/// density error 14×, and the fast rarefaction's startup transient moves them by ±2 % between
+/// resolutions, hence 4 %). With the limiter the jump conditions fail and v_x, v_y converge
+/// 13–16 % off (measured 16.5 %); the test demands > 8 % there, so it shows what the key does.
+/// ≈ 12 CPU-min: `cargo test --release --test validation_quick -- --ignored`.
+#[test]
+#[ignore = "heavier (two res-256 Brio-Wu runs, ~12 CPU-min); run with --ignored"]
+fn brio_wu_slow_shock_needs_no_balsara_limiter() {
+    let plateau = |extra: &[&str]| {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut params = vec!["InitialConditions:tube_width=4".to_string()];
+        params.extend(extra.iter().map(|s| s.to_string()));
+        let req = Request { problem: "brio-wu".into(), resolutions: vec![256], quick: false, output: tmp.path().to_path_buf(), params };
+        let r = run(&req).unwrap();
+        println!("{}", r.text);
+        norm(&r, "plateau_max_rel_err:after_right_slow_shock")
+    };
+    let without = plateau(&[]);
+    assert!(without < 0.04, "behind the slow shock without the limiter: {without}");
+    let with = plateau(&["SPH:balsara_limiter=true"]);
+    assert!(with > 0.08, "the limiter's slow-shock error disappeared: {with}");
+}
+
 /// Circularly polarised Alfvén wave, one period at 4,000 particles: L1(B⊥) within 2× Phantom's
 /// at the same N (the problem's gate; measured 4.53e-2 vs 4.31e-2).
 #[test]
