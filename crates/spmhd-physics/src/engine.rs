@@ -23,6 +23,9 @@ use spmhd_core::timeline::{TimeLine, MAX_BIN};
 use std::marker::PhantomData;
 use std::time::Instant;
 
+/// Cell size of the neighbour grid in units of the median kernel support.
+pub const CELL_OVER_SUPPORT: f64 = 0.75;
+
 mod subgrid;
 pub use subgrid::{hashed_uniform, FieldOnStarFormation, SubgridModels, SubgridTotals};
 
@@ -315,11 +318,12 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let n = gas.len().max(1) as f64;
         let l = self.state.domain.size;
         let mean_sep = (l[0] * l[1] * l[2] / n).cbrt();
-        // Cells of about the median support: ~10 particles each at 48 neighbours.
+        // Cells of 0.75 × the median support (docs/performance.md hotspot 1b: the per-cell search
+        // overhead dominates at 0.5 H, 1.4 particles per cell; 0.75 H measured 18–25 % faster).
         let mut s = support.clone();
         let mid = s.len() / 2;
         let med = if s.is_empty() { mean_sep } else { *s.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1 };
-        let cell = (0.5 * med).max(mean_sep);
+        let cell = (CELL_OVER_SUPPORT * med).max(mean_sep);
         let mut grid = CellGrid::build(self.state.domain, &gas.x, cell, 256);
         grid.set_radii(&support);
         self.timers.add(Phase::Grid, t0);
