@@ -631,7 +631,6 @@ fn brio_wu(o: &Outcome) -> Eval {
     }
 }
 
-
 fn mean_max(it: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut s, mut n, mut mx) = (0.0, 0usize, 0.0f64);
     for v in it {

@@ -726,7 +726,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 let (a_c, fss) = (self.ctx.a, self.ctx.a_factor_sound_speed);
                 let (h_p, hsup_p, c_p) = (a_c * gas.h[i], a_c * hsup, fss * gas.sound_speed[i]);
                 let (v_sig_p, v_sig_cd_p, lap_u_p) = (fss * o.v_sig, fss * o.v_sig_cd, o.lap_u * fss / a_c);
-                gas.balsara[i] = if hp.balsara { switches::balsara(o.div_v, o.curl_v, c_p, h_p) } else { 1.0 };
+                gas.balsara[i] = switches::balsara_factor(&hp, o.div_v, o.curl_v, c_p, h_p);
                 gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, c_p, v_sig_p, v_sig_cd_p, hsup_p, h_p, dt_alpha);
                 gas.alpha_diff[i] = switches::diffusion_alpha(&hp, gas.alpha_diff[i], lap_u_p, gas.u[i], v_sig_p, hsup_p, o.alpha_visc_max_ngb, dt_alpha);
                 if let Some(m) = mhd.as_mut() {

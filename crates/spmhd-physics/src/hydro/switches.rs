@@ -13,6 +13,12 @@ pub fn balsara(div_v: f64, curl_v: f64, c: f64, h: f64) -> f64 {
     if denom > 0.0 { d / denom } else { 0.0 }
 }
 
+/// The Balsara factor the run uses: [`balsara`], or 1 with `SPH:balsara_limiter: false`.
+#[inline]
+pub fn balsara_factor(p: &HydroParams, div_v: f64, curl_v: f64, c: f64, h: f64) -> f64 {
+    if p.balsara { balsara(div_v, curl_v, c, h) } else { 1.0 }
+}
+
 /// New viscosity α from the shock indicator S = B H² max(0, −d(∇·v)/dt) (for converging flow,
 /// ∇·v < 0; B the Balsara factor, H the kernel support, d(∇·v)/dt the finite difference over
 /// the particle's last step). α jumps up to α_loc, otherwise decays towards it as
@@ -40,7 +46,7 @@ pub fn balsara(div_v: f64, curl_v: f64, c: f64, h: f64) -> f64 {
 /// speeds first (a H, a^{−3(γ−1)/2} c), as SWIFT's SPHENIX does.
 #[allow(clippy::too_many_arguments)]
 pub fn viscosity_alpha(p: &HydroParams, alpha: f64, div_v: f64, div_v_prev: f64, curl_v: f64, c: f64, v_sig: f64, v_sig_cd: f64, h_support: f64, h: f64, dt: f64) -> f64 {
-    let b = if p.balsara { balsara(div_v, curl_v, c, h) } else { 1.0 };
+    let b = balsara_factor(p, div_v, curl_v, c, h);
     let ddivv_dt = if dt > 0.0 { (div_v - div_v_prev) / dt } else { 0.0 };
     let s = if div_v < 0.0 { b * h_support * h_support * (-ddivv_dt).max(0.0) } else { 0.0 };
     // The speed in the denominator and the decay rate (a plain match per particle).
