@@ -15,7 +15,11 @@
 //!   does); `density-warm`: the same from the converged h at unchanged positions (the worst case
 //!   of a static region: it exposes the strict-bracket bisection of the h iteration, see
 //!   docs/performance.md);
-//! * `gradient`, `force`: the loops on the converged state, all particles active;
+//! * `neighbour-list`: the mutual neighbour list (r < max(H_i, H_j)) the engine builds once per
+//!   step from the density loop's final candidates; `list-search`: the same list from a cell
+//!   search (the engine's path where the candidates do not reach past every support);
+//! * `gradient`, `force`: the loops on the converged state and its neighbour list, all
+//!   particles active;
 //! * `step-first`: `Engine::step()` on a fresh engine (density + gradient + force for every
 //!   particle, plus EOS, grids, time steps); `step`: a later step with every particle active
 //!   (`fixed_dt`), which adds drift and kicks.
@@ -37,10 +41,10 @@ use crate::run::{hydro_params, RunError};
 use rayon::prelude::*;
 use spmhd_core::config::Config;
 use spmhd_core::kernel::Kernel;
-use spmhd_core::neighbours::{CellGrid, Domain};
+use spmhd_core::neighbours::{CellGrid, Domain, NeighbourList};
 use spmhd_core::particles::{Gas, MhdFields, Particles, Vec3};
 use spmhd_physics::engine::{Engine, IntegratorParams};
-use spmhd_physics::hydro::density::{density, DensityOut};
+use spmhd_physics::hydro::density::{density, density_with_candidates, Candidates, DensityOut};
 use spmhd_physics::hydro::force::{force, ForceOut};
 use spmhd_physics::hydro::gradient::{gradient, GradientOut};
 use spmhd_physics::hydro::HydroParams;
@@ -249,7 +253,7 @@ pub fn engine_grid<K: Kernel>(domain: Domain, x: &[Vec3], h: &[f64]) -> (CellGri
     let mut s = support.clone();
     let mid = s.len() / 2;
     let med = if s.is_empty() { mean_sep } else { *s.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1 };
-    let cell = (0.5 * med).max(mean_sep);
+    let cell = (spmhd_physics::engine::CELL_OVER_SUPPORT * med).max(mean_sep);
     let mut grid = CellGrid::build(domain, x, cell, 256);
     grid.set_radii(&support);
     (grid, support)
@@ -279,6 +283,10 @@ pub struct Fixture<K: Kernel, M: MhdScheme> {
     /// Grid, supports and signal speeds of the converged state (gradient and force inputs).
     pub grid: CellGrid,
     pub support: Vec<f64>,
+    /// Mutual neighbour list of every particle (gradient and force input).
+    pub ngb: NeighbourList,
+    /// The density loop's final candidate lists on the converged state (the list's input).
+    pub candidates: Candidates,
     pub c_fast: Vec<f64>,
     pub all: Vec<usize>,
     pub empty_mhd: MhdFields,
@@ -292,7 +300,7 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
         let grid_guess = CellGrid::build(scene.domain, &[], 1.0, 1);
         let mut engine = Engine::<K, M>::new(scene, hp, bench_integrator(), scheme, &[], &[]);
         engine.step()?;
-        let mut f = Self { engine, h_guess, grid_guess, grid: CellGrid::build(Domain::periodic(Vec3::new(1.0, 1.0, 1.0)), &[], 1.0, 1), support: Vec::new(), c_fast: Vec::new(), all: Vec::new(), empty_mhd: MhdFields::default() };
+        let mut f = Self { engine, h_guess, grid_guess, grid: CellGrid::build(Domain::periodic(Vec3::new(1.0, 1.0, 1.0)), &[], 1.0, 1), support: Vec::new(), ngb: NeighbourList::default(), candidates: Candidates::default(), c_fast: Vec::new(), all: Vec::new(), empty_mhd: MhdFields::default() };
         f.refresh();
         Ok(f)
     }
@@ -304,9 +312,25 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
         self.grid_guess = engine_grid::<K>(self.engine.state.domain, &gas.x, &self.h_guess).0;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
         self.c_fast = (0..gas.len()).map(|i| self.engine.scheme.fast_speed(gas, m, i, &self.engine.ctx)).collect();
+        self.all = (0..gas.len()).collect();
+        self.candidates = density_with_candidates::<K>(&grid, &gas.x, &gas.mass, &gas.h, &self.all, &self.engine.hydro).1;
+        self.ngb = grid.mutual_list_from_candidates(&gas.x, &support, &self.all, &self.candidates.list, &self.candidates.reach);
         self.grid = grid;
         self.support = support;
-        self.all = (0..gas.len()).collect();
+    }
+
+    /// The mutual neighbour list the engine builds once per step for gradient and force, from
+    /// the density loop's candidates.
+    pub fn neighbour_list(&self) -> NeighbourList {
+        let gas = &self.engine.state.particles.gas;
+        self.grid.mutual_list_from_candidates(&gas.x, &self.support, &self.all, &self.candidates.list, &self.candidates.reach)
+    }
+
+    /// The same list from a fresh cell search (what a step costs where the candidates do not
+    /// reach past every support, e.g. in clustered boxes).
+    pub fn neighbour_search_list(&self) -> NeighbourList {
+        let gas = &self.engine.state.particles.gas;
+        self.grid.mutual_list(&gas.x, &self.support, &self.all)
     }
 
     pub fn n(&self) -> usize {
@@ -334,13 +358,13 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
     pub fn gradient(&self) -> Vec<GradientOut<M::Grad>> {
         let gas = &self.engine.state.particles.gas;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-        gradient::<K, M>(&self.grid, gas, m, &self.c_fast, &self.support, &self.all, &self.engine.scheme, &self.engine.ctx)
+        gradient::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.c_fast, &self.all, &self.engine.scheme, &self.engine.ctx)
     }
 
     pub fn force(&self) -> Vec<ForceOut<M::Force>> {
         let gas = &self.engine.state.particles.gas;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-        force::<K, M>(&self.grid, gas, m, &self.c_fast, &self.support, &self.all, &self.engine.scheme, &self.engine.ctx)
+        force::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.c_fast, &self.all, &self.engine.scheme, &self.engine.ctx)
     }
 
     /// Neighbour counts of the current state (not timed).
@@ -544,6 +568,8 @@ impl SchemeVisitor for Bench<'_> {
                 let (walls, cpus) = time_it(reps("grid"), || fx.build_grid()); rows.push(Row { what: "grid", threads: t, walls, cpus, ngb: 0.0, note: "cell grid + radii (serial; 2 per step)".into() });
                 let (walls, cpus) = time_it(reps("density"), || fx.density_cold()); rows.push(Row { what: "density", threads: t, walls, cpus, ngb: ngb.gather, note: format!("from IC h guess, {:.2} iterations ({} particles > 5)", iters.0, slow_h.0) });
                 let (walls, cpus) = time_it(reps("density-warm"), || fx.density_warm()); rows.push(Row { what: "density-warm", threads: t, walls, cpus, ngb: ngb.gather, note: format!("from converged h, static positions, {:.2} iterations ({} particles > 5)", iters.1, slow_h.1) });
+                let (walls, cpus) = time_it(reps("neighbour-list"), || fx.neighbour_list()); rows.push(Row { what: "neighbour-list", threads: t, walls, cpus, ngb: ngb.mutual, note: format!("mutual list for gradient + force from the density candidates ({:.0} MB)", fx.ngb.bytes() as f64 / 1e6) });
+                let (walls, cpus) = time_it(reps("list-search"), || fx.neighbour_search_list()); rows.push(Row { what: "list-search", threads: t, walls, cpus, ngb: ngb.mutual, note: "the same list from a cell search (clustered boxes)".into() });
                 let (walls, cpus) = time_it(reps("gradient"), || fx.gradient()); rows.push(Row { what: "gradient", threads: t, walls, cpus, ngb: ngb.mutual, note: String::new() });
                 let (walls, cpus) = time_it(reps("force"), || fx.force()); rows.push(Row { what: "force", threads: t, walls, cpus, ngb: ngb.mutual, note: String::new() });
                 Ok(())
@@ -585,7 +611,7 @@ pub fn run(r: &BenchRequest) -> Result<String, RunError> {
         let _ = writeln!(text, "  load average (1/5/15 min) around the {t}-thread run: {a} → {b}");
     }
     let _ = writeln!(text, "  CPU_µs/up = wall × threads / N (SWIFT's definition); cpu_t_µs/up = process CPU time / N of the same repetition (not inflated by waiting for a core)");
-    let _ = writeln!(text, "{:<13} {:>3} {:>9} {:>9} {:>11} {:>14} {:>10} {:>11} {:>7}  {}", "loop", "thr", "wall_s", "median_s", "updates/s", "ngb-int/s/core", "CPU_µs/up", "cpu_t_µs/up", "speedup", "note");
+    let _ = writeln!(text, "{:<14} {:>3} {:>9} {:>9} {:>11} {:>14} {:>10} {:>11} {:>7}  {}", "loop", "thr", "wall_s", "median_s", "updates/s", "ngb-int/s/core", "CPU_µs/up", "cpu_t_µs/up", "speedup", "note");
     let base: std::collections::BTreeMap<&str, f64> = m.rows.iter().filter(|x| x.threads == r.threads[0] && !x.walls.is_empty()).map(|x| (x.what, x.best() * x.threads as f64)).collect();
     let mut json_rows = Vec::new();
     for row in m.rows.iter().filter(|r| !r.walls.is_empty()) {
@@ -599,7 +625,7 @@ pub fn run(r: &BenchRequest) -> Result<String, RunError> {
         let cpu_t_us = row.cpu_of_best() / n * 1e6;
         let _ = writeln!(
             text,
-            "{:<13} {:>3} {:>9.4} {:>9.4} {:>11.4e} {:>14} {:>10.3} {:>11.3} {:>7.2}  {}",
+            "{:<14} {:>3} {:>9.4} {:>9.4} {:>11.4e} {:>14} {:>10.3} {:>11.3} {:>7.2}  {}",
             row.what,
             row.threads,
             best,
@@ -648,14 +674,14 @@ mod tests {
         for mhd in [false, true] {
             let req = BenchRequest { n_side: 8, repeat: 1, threads: vec![1, 2], kernel: "cubic-spline".into(), mhd };
             let text = run(&req).expect("bench runs");
-            for row in ["step-first", "step ", "grid", "density ", "density-warm", "gradient", "force"] {
+            for row in ["step-first", "step ", "grid", "density ", "density-warm", "neighbour-list", "list-search", "gradient", "force"] {
                 assert_eq!(text.lines().filter(|l| l.starts_with(row)).count(), 2, "row {row} missing:\n{text}");
             }
             let path = text.lines().find_map(|l| l.strip_prefix("JSON written to ")).expect("json path");
             let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
             assert_eq!(v["n"], 512);
             let rows = v["rows"].as_array().unwrap();
-            assert_eq!(rows.len(), 14);
+            assert_eq!(rows.len(), 18);
             for r in rows {
                 assert!(r["cpu_us_per_update"].as_f64().unwrap() > 0.0);
             }

@@ -51,6 +51,10 @@ impl Domain {
     }
 }
 
+/// Most cells per axis that [`CellGrid::cells_near`] tabulates; wider queries take the
+/// untabulated path.
+const AXIS_TABLE: usize = 12;
+
 /// A uniform grid of cells holding particle indices.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
@@ -123,6 +127,11 @@ impl CellGrid {
 
     /// Calls `f(c, d²)` for every cell c whose box comes closer than `reach` to `x`, with d²
     /// the squared distance from `x` to the nearest periodic image of the cell's box.
+    ///
+    /// The per-axis cell indices and distances are tabulated once per query (at most
+    /// [`AXIS_TABLE`] cells an axis), so the innermost loop does no division or periodic-image
+    /// arithmetic (docs/performance.md, hotspot 1c). Cells are visited in the same order either
+    /// way, so results do not depend on the path taken.
     #[inline(always)]
     fn cells_near<F: FnMut(usize, f64)>(&self, x: &Vec3, reach: f64, mut f: F) {
         let mut lo = [0i64; 3];
@@ -162,6 +171,39 @@ impl CellGrid {
             }
         };
         let reach2 = reach * reach;
+        let stride = [self.cdim[1] * self.cdim[2], self.cdim[2], 1];
+        if (0..3).all(|k| hi[k] - lo[k] < AXIS_TABLE as i64) {
+            // Tabulated path: offset of the cell along the axis (index × stride) and its d².
+            let mut tab = [[(0usize, 0.0f64); AXIS_TABLE]; 3];
+            let mut len = [0usize; 3];
+            for k in 0..3 {
+                let n = self.cdim[k] as i64;
+                for c in lo[k]..=hi[k] {
+                    let d = axis_d(k, c);
+                    tab[k][len[k]] = (c.rem_euclid(n) as usize * stride[k], d * d);
+                    len[k] += 1;
+                }
+            }
+            for &(oi, d0) in &tab[0][..len[0]] {
+                if d0 >= reach2 {
+                    continue;
+                }
+                for &(oj, d1) in &tab[1][..len[1]] {
+                    let d01 = d0 + d1;
+                    if d01 >= reach2 {
+                        continue;
+                    }
+                    let oij = oi + oj;
+                    for &(ok, d2) in &tab[2][..len[2]] {
+                        let dd = d01 + d2;
+                        if dd < reach2 {
+                            f(oij + ok, dd);
+                        }
+                    }
+                }
+            }
+            return;
+        }
         let (n0, n1, n2) = (self.cdim[0] as i64, self.cdim[1] as i64, self.cdim[2] as i64);
         for i in lo[0]..=hi[0] {
             let ci = i.rem_euclid(n0) as usize;
@@ -182,7 +224,7 @@ impl CellGrid {
                     let d2 = axis_d(2, k);
                     let dd = d01 + d2 * d2;
                     if dd < reach2 {
-                        f((ci * self.cdim[1] + cj) * self.cdim[2] + ck, dd);
+                        f(ci * stride[0] + cj * stride[1] + ck, dd);
                     }
                 }
             }
@@ -250,6 +292,133 @@ impl CellGrid {
     }
 }
 
+/// The mutual neighbour sets (r < max(H_i, H_j), without i itself) of a list of query
+/// particles in compressed-row form, built once per step after the density loop so that the
+/// gradient and force loops walk a flat index list instead of searching the cell grid twice
+/// (docs/performance.md, hotspot 1a). Neighbours are stored in the order
+/// [`CellGrid::for_each_mutual`] visits them, so sums over a list are bit-identical to sums
+/// over the search.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// Start of query k's neighbours in `j` (length queries + 1).
+    start: Vec<usize>,
+    j: Vec<u32>,
+}
+
+impl NeighbourList {
+    /// Neighbours of the k-th query particle.
+    #[inline(always)]
+    pub fn of(&self, k: usize) -> &[u32] {
+        &self.j[self.start[k]..self.start[k + 1]]
+    }
+    /// Number of query particles.
+    pub fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Total number of (query, neighbour) pairs.
+    pub fn pairs(&self) -> usize {
+        self.j.len()
+    }
+    /// Heap bytes held by the list.
+    pub fn bytes(&self) -> usize {
+        self.start.capacity() * std::mem::size_of::<usize>() + self.j.capacity() * std::mem::size_of::<u32>()
+    }
+    /// Joins per-chunk parts (neighbour counts of consecutive queries, their neighbours) into
+    /// one list, in order.
+    pub fn from_chunks(parts: &[(Vec<u32>, Vec<u32>)]) -> Self {
+        let total: usize = parts.iter().map(|p| p.1.len()).sum();
+        let queries: usize = parts.iter().map(|p| p.0.len()).sum();
+        let mut start = Vec::with_capacity(queries + 1);
+        let mut j = Vec::with_capacity(total);
+        start.push(0);
+        for (count, js) in parts {
+            let mut s = *start.last().unwrap();
+            for &c in count {
+                s += c as usize;
+                start.push(s);
+            }
+            j.extend_from_slice(js);
+        }
+        NeighbourList { start, j }
+    }
+}
+
+/// Query particles per parallel work item when a [`NeighbourList`] is built.
+pub const LIST_CHUNK: usize = 512;
+
+impl CellGrid {
+    /// Builds the [`NeighbourList`] of `queries` (indices into `xs`) with the radii recorded by
+    /// [`CellGrid::set_radii`] (`radius` must be the same array): every j ≠ i with
+    /// |x_i − x_j| < max(r_i, r_j). Runs in parallel over chunks of queries.
+    pub fn mutual_list(&self, xs: &[Vec3], radius: &[f64], queries: &[usize]) -> NeighbourList {
+        use rayon::prelude::*;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+            .par_chunks(LIST_CHUNK)
+            .map(|chunk| {
+                let mut count = Vec::with_capacity(chunk.len());
+                let mut js = Vec::with_capacity(chunk.len() * 64);
+                for &i in chunk {
+                    let before = js.len();
+                    self.for_each_mutual(xs, radius, &xs[i], radius[i], |j, _, _| {
+                        if j != i {
+                            js.push(j as u32);
+                        }
+                    });
+                    count.push((js.len() - before) as u32);
+                }
+                (count, js)
+            })
+            .collect();
+        NeighbourList::from_chunks(&parts)
+    }
+
+    /// [`CellGrid::mutual_list`] from candidate lists that a gather already found (the
+    /// density loop's final gather: `cand.of(k)` holds every j with |x_i − x_j| < `reach[k]`,
+    /// in the search's order). Where no particle's radius reaches as far as `reach[k]`
+    /// (the largest recorded radius is below it), every mutual neighbour is a candidate and
+    /// the list is the candidates filtered by |x_i − x_j| < max(r_i, r_j); elsewhere the cell
+    /// grid is searched. Either way the result holds exactly the mutual sets.
+    pub fn mutual_list_from_candidates(&self, xs: &[Vec3], radius: &[f64], queries: &[usize], cand: &NeighbourList, reach: &[f64]) -> NeighbourList {
+        use rayon::prelude::*;
+        assert_eq!(cand.len(), queries.len(), "one candidate list per query");
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+            .par_chunks(LIST_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut count = Vec::with_capacity(chunk.len());
+                let mut js = Vec::with_capacity(chunk.len() * 64);
+                for (o, &i) in chunk.iter().enumerate() {
+                    let k = c * LIST_CHUNK + o;
+                    let before = js.len();
+                    let (x, r) = (&xs[i], radius[i]);
+                    if self.rmax_global < reach[k] {
+                        for &j in cand.of(k) {
+                            let pj = j as usize;
+                            let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
+                            let rr = r.max(radius[pj]);
+                            if d2 < rr * rr && pj != i {
+                                js.push(j);
+                            }
+                        }
+                    } else {
+                        self.for_each_mutual(xs, radius, x, r, |j, _, _| {
+                            if j != i {
+                                js.push(j as u32);
+                            }
+                        });
+                    }
+                    count.push((js.len() - before) as u32);
+                }
+                (count, js)
+            })
+            .collect();
+        NeighbourList::from_chunks(&parts)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -286,6 +455,73 @@ mod tests {
                     let want: Vec<usize> = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
                     assert_eq!(got, want, "mutual periodic={periodic} cell={cell} r={r}");
                 }
+            }
+        }
+    }
+
+    /// The list holds exactly the mutual sets of the queries, in the search's order, without i.
+    #[test]
+    fn neighbour_list_matches_the_mutual_search_in_order() {
+        let mut s = 5u64;
+        let n = 2500;
+        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
+        let radii: Vec<f64> = (0..n).map(|j| if j % 89 == 0 { 0.1 + 0.2 * lcg(&mut s) } else { 0.03 + 0.04 * lcg(&mut s) }).collect();
+        for periodic in [true, false] {
+            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
+            let mut g = CellGrid::build(d, &x, 0.05, 64);
+            g.set_radii(&radii);
+            let queries: Vec<usize> = (0..n).filter(|i| i % 3 != 1).collect();
+            let list = g.mutual_list(&x, &radii, &queries);
+            assert_eq!(list.len(), queries.len());
+            let mut pairs = 0;
+            for (k, &i) in queries.iter().enumerate() {
+                let mut want = Vec::new();
+                g.for_each_mutual(&x, &radii, &x[i], radii[i], |j, _, _| {
+                    if j != i {
+                        want.push(j as u32)
+                    }
+                });
+                assert!(!want.is_empty());
+                assert_eq!(list.of(k), &want[..], "periodic={periodic} i={i}");
+                pairs += want.len();
+            }
+            assert_eq!(list.pairs(), pairs);
+        }
+    }
+
+    /// Lists made from gathered candidates hold the same sets as the search, on both paths
+    /// (candidates reaching past every radius, and the fallback search where they do not).
+    #[test]
+    fn neighbour_list_from_candidates_matches_the_search() {
+        let mut s = 9u64;
+        let n = 2000;
+        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
+        let radii: Vec<f64> = (0..n).map(|j| if j % 61 == 0 { 0.12 } else { 0.05 + 0.05 * lcg(&mut s) }).collect();
+        for periodic in [true, false] {
+            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
+            let mut g = CellGrid::build(d, &x, 0.05, 64);
+            g.set_radii(&radii);
+            let queries: Vec<usize> = (0..n).step_by(3).collect();
+            // Half the queries gather past the largest radius (0.12), half only to 1.1 r_i.
+            let reach: Vec<f64> = queries.iter().map(|&i| if i % 2 == 0 { 0.125 } else { 1.1 * radii[i] }).collect();
+            let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+                .iter()
+                .zip(&reach)
+                .map(|(&i, &r)| {
+                    let mut js = Vec::new();
+                    g.for_each_within(&x, &x[i], r, |j, _, _| js.push(j as u32));
+                    (vec![js.len() as u32], js)
+                })
+                .collect();
+            let cand = NeighbourList::from_chunks(&parts);
+            let got = g.mutual_list_from_candidates(&x, &radii, &queries, &cand, &reach);
+            let want = g.mutual_list(&x, &radii, &queries);
+            for k in 0..queries.len() {
+                let mut a = got.of(k).to_vec();
+                let mut b = want.of(k).to_vec();
+                a.sort();
+                b.sort();
+                assert_eq!(a, b, "periodic={periodic} query {k}");
             }
         }
     }

@@ -12,7 +12,7 @@
 //! step starts here.
 
 use crate::expansion::{Expansion, Factors, StaticBox};
-use crate::hydro::{density::density, force::force, gradient::gradient, smooth::smooth, switches, HydroParams};
+use crate::hydro::{density::{density_with_candidates, Candidates}, force::force, gradient::gradient, smooth::smooth, switches, HydroParams};
 use crate::mhd::{LoopCtx, MhdScheme};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -20,6 +20,7 @@ use spmhd_core::kernel::Kernel;
 use spmhd_core::neighbours::{CellGrid, Domain};
 use spmhd_core::particles::{MhdFields, Particles, Vec3};
 use spmhd_core::timeline::{TimeLine, MAX_BIN};
+use rayon::prelude::*;
 use std::marker::PhantomData;
 use std::time::Instant;
 
@@ -357,18 +358,26 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let hp = &self.hydro;
         let gas = &mut self.state.particles.gas;
         let domain = self.state.domain;
-        for i in 0..gas.len() {
-            let mut x = gas.x[i] + gas.v_full[i] * f.drift;
-            domain.wrap(&mut x);
-            gas.x[i] = x;
-            gas.v[i] += gas.a_hydro[i] * f.kick_hydro + gas.a_grav[i] * f.kick_grav;
-            let du = gas.du_dt[i] * f.therm;
-            let du_cool = gas.du_dt_cool.get(i).map_or(0.0, |d| d * f.therm);
-            gas.u[i] = ((gas.u[i] + du).max(0.5 * gas.u[i]) + du_cool).max(hp.u_min);
-            let w = (gas.dh_dt[i] / gas.h[i] * dt).clamp(-hp.log_max_h_change * 3.0, hp.log_max_h_change * 3.0);
-            gas.h[i] = (gas.h[i] * w.exp()).min(hp.h_max);
-            gas.rho[i] *= (-3.0 * w).exp();
-        }
+        // Element-wise updates, in parallel (each particle's arithmetic as in a serial loop).
+        gas.x.par_iter_mut().zip(gas.v_full.par_iter()).for_each(|(x, vf)| {
+            let mut xn = *x + vf * f.drift;
+            domain.wrap(&mut xn);
+            *x = xn;
+        });
+        gas.v.par_iter_mut().zip(gas.a_hydro.par_iter().zip(gas.a_grav.par_iter())).for_each(|(v, (ah, ag))| {
+            *v += ah * f.kick_hydro + ag * f.kick_grav;
+        });
+        let cool = &gas.du_dt_cool;
+        gas.u.par_iter_mut().zip(gas.du_dt.par_iter()).enumerate().for_each(|(i, (u, dudt))| {
+            let du = dudt * f.therm;
+            let du_cool = cool.get(i).map_or(0.0, |d| d * f.therm);
+            *u = ((*u + du).max(0.5 * *u) + du_cool).max(hp.u_min);
+        });
+        gas.h.par_iter_mut().zip(gas.rho.par_iter_mut().zip(gas.dh_dt.par_iter())).for_each(|(h, (rho, dhdt))| {
+            let w = (dhdt / *h * dt).clamp(-hp.log_max_h_change * 3.0, hp.log_max_h_change * 3.0);
+            *h = (*h * w.exp()).min(hp.h_max);
+            *rho *= (-3.0 * w).exp();
+        });
         if let Some(m) = gas.mhd.as_mut() {
             for i in 0..gas.time.len() {
                 self.scheme.drift(m, i, f.therm);
@@ -380,20 +389,16 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let gas = &mut self.state.particles.gas;
         let m = gas.mhd.take();
         let mref = m.as_ref().unwrap_or(&self.empty_mhd);
-        for i in 0..gas.len() {
-            let c = self.scheme.fast_speed(gas, mref, i, &self.ctx);
-            gas.v_sig[i] = gas.v_sig[i].max(2.0 * c);
-        }
+        let c: Vec<f64> = (0..gas.len()).into_par_iter().map(|i| self.scheme.fast_speed(gas, mref, i, &self.ctx)).collect();
+        gas.v_sig.par_iter_mut().zip(c.par_iter()).for_each(|(v, c)| *v = v.max(2.0 * c));
         gas.mhd = m;
     }
 
     fn update_eos_all(&mut self) {
         let hp = &self.hydro;
         let gas = &mut self.state.particles.gas;
-        for i in 0..gas.len() {
-            gas.pressure[i] = hp.pressure(gas.rho[i], gas.u[i]);
-            gas.sound_speed[i] = hp.sound_speed(gas.u[i]);
-        }
+        gas.pressure.par_iter_mut().zip(gas.rho.par_iter().zip(gas.u.par_iter())).for_each(|(p, (rho, u))| *p = hp.pressure(*rho, *u));
+        gas.sound_speed.par_iter_mut().zip(gas.u.par_iter()).for_each(|(c, u)| *c = hp.sound_speed(*u));
     }
 
     /// Kicks the full quantities of particle i up to tick `ti`.
@@ -666,9 +671,11 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let hp = self.hydro.clone();
         let t0 = Instant::now();
         // Density.
+        let candidates: Candidates;
         {
             let gas = &self.state.particles.gas;
-            let out = density::<K>(&grid, &gas.x, &gas.mass, &gas.h, active, &hp);
+            let (out, cand) = density_with_candidates::<K>(&grid, &gas.x, &gas.mass, &gas.h, active, &hp);
+            candidates = cand;
             let gas = &mut self.state.particles.gas;
             for (k, &i) in active.iter().enumerate() {
                 let o = out[k];
@@ -692,17 +699,23 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         self.timers.add(Phase::Density, t0);
         let (grid, support) = self.build_grid();
         let t0 = Instant::now();
+        // One mutual neighbour list (r < max(H_i, H_j)) for the gradient and force loops, the
+        // density loop's final candidates filtered where they reach past every support: the
+        // positions and smoothing lengths do not change between the loops.
+        let ngb = grid.mutual_list_from_candidates(&self.state.particles.gas.x, &support, active, &candidates.list, &candidates.reach);
+        drop(candidates);
+        let domain = self.state.domain;
         // Signal speeds (c_ms with MHD) of every particle.
         let c_fast: Vec<f64> = {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            (0..gas.len()).map(|i| self.scheme.fast_speed(gas, m, i, &self.ctx)).collect()
+            (0..gas.len()).into_par_iter().map(|i| self.scheme.fast_speed(gas, m, i, &self.ctx)).collect()
         };
         // Gradient.
         {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            let out = gradient::<K, M>(&grid, gas, m, &c_fast, &support, active, &self.scheme, &self.ctx);
+            let out = gradient::<K, M>(&domain, &ngb, gas, m, &c_fast, active, &self.scheme, &self.ctx);
             let mut mhd = self.state.particles.gas.mhd.take();
             let tl = self.state.timeline;
             // Time-line length per unit physical time (1, or H with ln a): the switches evolve
@@ -758,7 +771,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            let out = force::<K, M>(&grid, gas, m, &c_fast, &support, active, &self.scheme, &self.ctx);
+            let out = force::<K, M>(&domain, &ngb, gas, m, &c_fast, active, &self.scheme, &self.ctx);
             let mut mhd = self.state.particles.gas.mhd.take();
             let time = self.time();
             let step = self.state.step;

@@ -5,7 +5,7 @@
 use super::HydroParams;
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
-use spmhd_core::neighbours::CellGrid;
+use spmhd_core::neighbours::{CellGrid, NeighbourList, LIST_CHUNK};
 use spmhd_core::particles::Vec3;
 
 /// Result of the density calculation for one particle.
@@ -64,79 +64,151 @@ pub fn density<K: Kernel>(
     active: &[usize],
     p: &HydroParams,
 ) -> Vec<DensityOut> {
+    density_impl::<K, false>(grid, x, mass, h_guess, active, p).0
+}
+
+/// The final gather of [`density_with_candidates`]: for the k-th active particle, every j
+/// (including i itself) with |x_i − x_j| < `reach[k]`, in the cell search's order.
+#[derive(Clone, Debug, Default)]
+pub struct Candidates {
+    pub list: NeighbourList,
+    pub reach: Vec<f64>,
+}
+
+/// [`density`], also returning each particle's final candidate list, from which
+/// [`CellGrid::mutual_list_from_candidates`] makes the gradient and force loops' neighbour
+/// list without searching the grid again.
+pub fn density_with_candidates<K: Kernel>(
+    grid: &CellGrid,
+    x: &[Vec3],
+    mass: &[f64],
+    h_guess: &[f64],
+    active: &[usize],
+    p: &HydroParams,
+) -> (Vec<DensityOut>, Candidates) {
+    density_impl::<K, true>(grid, x, mass, h_guess, active, p)
+}
+
+fn density_impl<K: Kernel, const KEEP: bool>(
+    grid: &CellGrid,
+    x: &[Vec3],
+    mass: &[f64],
+    h_guess: &[f64],
+    active: &[usize],
+    p: &HydroParams,
+) -> (Vec<DensityOut>, Candidates) {
     let eta3 = p.eta.powi(3);
-    active
-        .par_iter()
-        .map_init(Vec::<(f64, f64)>::new, |buf, &i| {
-            let xi = x[i];
-            let mut h = h_guess[i].max(p.h_min).min(p.h_max);
-            if !(h > 0.0) || !h.is_finite() {
-                h = p.h_max.min(1.0);
-            }
-            let mut reach = GATHER_REACH * K::GAMMA[2] * h;
-            let gather = |buf: &mut Vec<(f64, f64)>, reach: f64| {
-                buf.clear();
-                grid.for_each_within(x, &xi, reach, |j, _, r2| buf.push((r2, mass[j])));
-            };
-            gather(buf, reach);
-            let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
-            let mut out = DensityOut::default();
-            let mut converged = false;
-            let mut it = 0;
-            while it < p.max_iterations {
-                it += 1;
-                if K::GAMMA[2] * h > reach {
-                    reach = GATHER_REACH * K::GAMMA[2] * h;
-                    gather(buf, reach);
+    let one = |buf: &mut Vec<(f64, f64)>, js: &mut Vec<u32>, i: usize| -> (DensityOut, f64) {
+        let xi = x[i];
+        let mut h = h_guess[i].max(p.h_min).min(p.h_max);
+        if !(h > 0.0) || !h.is_finite() {
+            h = p.h_max.min(1.0);
+        }
+        let mut reach = GATHER_REACH * K::GAMMA[2] * h;
+        let gather = |buf: &mut Vec<(f64, f64)>, js: &mut Vec<u32>, reach: f64| {
+            buf.clear();
+            js.clear();
+            grid.for_each_within(x, &xi, reach, |j, _, r2| {
+                buf.push((r2, mass[j]));
+                if KEEP {
+                    js.push(j as u32);
                 }
-                let (n, dn, _, _, _) = sums::<K>(buf, h);
-                let h3 = h * h * h;
-                let f = h3 * n - eta3;
-                let df = 3.0 * h * h * n + h3 * dn;
-                if f < 0.0 {
-                    lo = lo.max(h);
-                } else {
-                    hi = hi.min(h);
-                }
-                let mut h_new = if df > 0.0 { h - f / df } else { f64::NAN };
-                // Newton may leave the bracket or the [h/2, 2h] trust region: bisect instead.
-                let bracket_ok = h_new >= lo && h_new <= hi;
-                if !(h_new.is_finite() && bracket_ok) {
-                    h_new = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * h };
-                }
-                h_new = h_new.clamp(0.5 * h, 2.0 * h);
-                if h_new >= p.h_max {
-                    h = p.h_max;
-                    converged = true;
-                    break;
-                }
-                if h_new <= p.h_min {
-                    h = p.h_min;
-                    converged = true;
-                    break;
-                }
-                let rel = ((h_new - h) / h).abs();
-                h = h_new;
-                if rel < p.h_tolerance {
-                    converged = true;
-                    break;
-                }
-            }
+            });
+        };
+        gather(buf, js, reach);
+        let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
+        let mut out = DensityOut::default();
+        let mut converged = false;
+        let mut it = 0;
+        while it < p.max_iterations {
+            it += 1;
             if K::GAMMA[2] * h > reach {
-                gather(buf, GATHER_REACH * K::GAMMA[2] * h);
+                reach = GATHER_REACH * K::GAMMA[2] * h;
+                gather(buf, js, reach);
             }
-            let (n, _, rho, drho, cnt) = sums::<K>(buf, h);
-            let omega = 1.0 + h / (3.0 * rho) * drho;
-            out.h = h;
-            out.rho = rho;
-            out.f_gradh = if omega > 1e-3 { 1.0 / omega } else { 1.0 };
-            out.n_ngb = h * h * h * n;
-            out.converged = converged;
-            out.iterations = it;
-            out.neighbours = cnt;
-            out
+            let (n, dn, _, _, _) = sums::<K>(buf, h);
+            let h3 = h * h * h;
+            let f = h3 * n - eta3;
+            let df = 3.0 * h * h * n + h3 * dn;
+            if f < 0.0 {
+                lo = lo.max(h);
+            } else {
+                hi = hi.min(h);
+            }
+            let mut h_new = if df > 0.0 { h - f / df } else { f64::NAN };
+            // Newton may leave the bracket or the [h/2, 2h] trust region: bisect instead.
+            let bracket_ok = h_new >= lo && h_new <= hi;
+            if !(h_new.is_finite() && bracket_ok) {
+                h_new = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * h };
+            }
+            h_new = h_new.clamp(0.5 * h, 2.0 * h);
+            if h_new >= p.h_max {
+                h = p.h_max;
+                converged = true;
+                break;
+            }
+            if h_new <= p.h_min {
+                h = p.h_min;
+                converged = true;
+                break;
+            }
+            let rel = ((h_new - h) / h).abs();
+            h = h_new;
+            if rel < p.h_tolerance {
+                converged = true;
+                break;
+            }
+        }
+        if K::GAMMA[2] * h > reach {
+            reach = GATHER_REACH * K::GAMMA[2] * h;
+            gather(buf, js, reach);
+        }
+        let (n, _, rho, drho, cnt) = sums::<K>(buf, h);
+        let omega = 1.0 + h / (3.0 * rho) * drho;
+        out.h = h;
+        out.rho = rho;
+        out.f_gradh = if omega > 1e-3 { 1.0 / omega } else { 1.0 };
+        out.n_ngb = h * h * h * n;
+        out.converged = converged;
+        out.iterations = it;
+        out.neighbours = cnt;
+        (out, reach)
+    };
+    if !KEEP {
+        let out = active
+            .par_iter()
+            .map_init(|| (Vec::<(f64, f64)>::new(), Vec::<u32>::new()), |(buf, js), &i| one(buf, js, i).0)
+            .collect();
+        return (out, Candidates::default());
+    }
+    // Chunks of consecutive particles, each keeping its final candidate lists.
+    let parts: Vec<(Vec<DensityOut>, Vec<f64>, (Vec<u32>, Vec<u32>))> = active
+        .par_chunks(LIST_CHUNK)
+        .map(|chunk| {
+            let (mut buf, mut js) = (Vec::new(), Vec::new());
+            let mut outs = Vec::with_capacity(chunk.len());
+            let mut reach = Vec::with_capacity(chunk.len());
+            let mut count = Vec::with_capacity(chunk.len());
+            let mut all = Vec::with_capacity(chunk.len() * 72);
+            for &i in chunk {
+                let (o, r) = one(&mut buf, &mut js, i);
+                outs.push(o);
+                reach.push(r);
+                count.push(js.len() as u32);
+                all.extend_from_slice(&js);
+            }
+            (outs, reach, (count, all))
         })
-        .collect()
+        .collect();
+    let mut out = Vec::with_capacity(active.len());
+    let mut reach = Vec::with_capacity(active.len());
+    let mut lists = Vec::with_capacity(parts.len());
+    for (o, r, l) in parts {
+        out.extend_from_slice(&o);
+        reach.extend_from_slice(&r);
+        lists.push(l);
+    }
+    (out, Candidates { list: NeighbourList::from_chunks(&lists), reach })
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! Force loop: pressure force with grad-h terms (Price 2012 eq. 33 in density–energy form),
 //! SPHENIX artificial viscosity and conduction, dh/dt, and the MHD force hooks.
 //!
-//! Gather form: each active particle sums over all neighbours within max(H_i, H_j). Every
+//! Gather form: each active particle sums over all neighbours within max(H_i, H_j), read from
+//! the step's [`NeighbourList`]. Every
 //! pair term is written so that the contribution of (i, j) is the exact negative of that of
 //! (j, i), so momentum is conserved to round-off when all particles are active.
 
@@ -9,7 +10,7 @@ use super::gradient::signal_velocity;
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
-use spmhd_core::neighbours::CellGrid;
+use spmhd_core::neighbours::{Domain, NeighbourList};
 use spmhd_core::particles::{Gas, MhdFields, Vec3};
 use spmhd_core::traits::PairTerms;
 
@@ -26,29 +27,28 @@ pub struct ForceOut<F> {
 
 #[allow(clippy::too_many_arguments)]
 pub fn force<K: Kernel, M: MhdScheme>(
-    grid: &CellGrid,
+    domain: &Domain,
+    ngb: &NeighbourList,
     gas: &Gas,
     mhd_fields: &MhdFields,
     c_fast: &[f64],
-    support: &[f64],
     active: &[usize],
     scheme: &M,
     ctx: &LoopCtx,
 ) -> Vec<ForceOut<M::Force>> {
-    let gk = K::GAMMA[2];
     active
         .par_iter()
-        .map(|&i| {
+        .enumerate()
+        .map(|(k, &i)| {
             let xi = gas.x[i];
             let hi = gas.h[i];
-            let big_hi = gk * hi;
             let (rho_i, p_i, f_i, u_i, vi) = (gas.rho[i], gas.pressure[i], gas.f_gradh[i], gas.u[i], gas.v[i]);
             let pr_i = f_i * p_i / (rho_i * rho_i);
             let mut out = ForceOut::<M::Force> { v_sig: gas.v_sig[i], min_ngb_bin: gas.time.bin[i], max_ngb_bin: gas.time.bin[i], ..Default::default() };
-            grid.for_each_mutual(&gas.x, support, &xi, big_hi, |j, dx, r2| {
-                if j == i {
-                    return;
-                }
+            for &j in ngb.of(k) {
+                let j = j as usize;
+                let dx = domain.separation(&xi, &gas.x[j]);
+                let r2 = dx.norm_squared();
                 let hj = gas.h[j];
                 let r = r2.sqrt();
                 let rinv = 1.0 / r;
@@ -101,7 +101,7 @@ pub fn force<K: Kernel, M: MhdScheme>(
                     let pair = MhdPair { i, j, terms, dv, w_i };
                     scheme.force_pair(gas, mhd_fields, &pair, ctx, &mut out.mhd);
                 }
-            });
+            }
             out.dh_dt *= hi / 3.0;
             out
         })

@@ -5,7 +5,7 @@
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
-use spmhd_core::neighbours::CellGrid;
+use spmhd_core::neighbours::{Domain, NeighbourList};
 use spmhd_core::particles::{Gas, MhdFields, Vec3};
 use spmhd_core::traits::PairTerms;
 
@@ -51,14 +51,15 @@ pub fn signal_velocity_cd(ci: f64, cj: f64, mu: f64) -> f64 {
     0.5 * (ci + cj) - mu
 }
 
-/// Runs the gradient loop for the active particles. `c_fast[i]` is c_s (or c_ms with MHD).
+/// Runs the gradient loop for the active particles over their mutual neighbours `ngb` (one
+/// list per active particle, in `active`'s order). `c_fast[i]` is c_s (or c_ms with MHD).
 #[allow(clippy::too_many_arguments)]
 pub fn gradient<K: Kernel, M: MhdScheme>(
-    grid: &CellGrid,
+    domain: &Domain,
+    ngb: &NeighbourList,
     gas: &Gas,
     mhd_fields: &MhdFields,
     c_fast: &[f64],
-    support: &[f64],
     active: &[usize],
     scheme: &M,
     ctx: &LoopCtx,
@@ -66,17 +67,18 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
     let gk = K::GAMMA[2];
     active
         .par_iter()
-        .map(|&i| {
+        .enumerate()
+        .map(|(k, &i)| {
             let xi = gas.x[i];
             let hi = gas.h[i];
             let big_hi = gk * hi;
             let (rho_i, u_i, vi) = (gas.rho[i], gas.u[i], gas.v[i]);
             let mut out = GradientOut::<M::Grad> { v_sig: 2.0 * c_fast[i], v_sig_cd: c_fast[i], min_ngb_bin: gas.time.bin[i], ..Default::default() };
             let mut curl = Vec3::zeros();
-            grid.for_each_mutual(&gas.x, support, &xi, big_hi, |j, dx, r2| {
-                if j == i {
-                    return;
-                }
+            for &j in ngb.of(k) {
+                let j = j as usize;
+                let dx = domain.separation(&xi, &gas.x[j]);
+                let r2 = dx.norm_squared();
                 let hj = gas.h[j];
                 let r = r2.sqrt();
                 let dv = vi - gas.v[j];
@@ -113,7 +115,7 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
                         scheme.gradient_pair(gas, mhd_fields, &pair, ctx, &mut out.mhd);
                     }
                 }
-            });
+            }
             let rinv = 1.0 / rho_i;
             out.div_v *= rinv;
             out.curl_v = curl.norm() * rinv;
