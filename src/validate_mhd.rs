@@ -1012,14 +1012,23 @@ fn current_loop_rung(res: usize, req: &Request, dir: &Path) -> Result<Rung, RunE
 // ---------------------------------------------------------------------------------------------
 // Orszag–Tang.
 
+/// SWIFT's Orszag–Tang figures (issue 3; MHD_canvas direct induction, BCC slab): particle
+/// number and the L1 errors of ρ, B_x and B_y along the GIZMO-MFM cut at t = 0.5, y = 0.3125.
+pub const SWIFT_OT_N: f64 = 70_304.0;
+pub const SWIFT_OT_CUT_L1: [(&str, f64); 3] = [("rho", 1.61e-2), ("Bx", 3.59e-2), ("By", 4.93e-2)];
+
 fn orszag_tang(o: &Outcome) -> Eval {
     let g = &o.particles.gas;
     let Some(m) = mhd(o) else { return failed("no MHD fields").into() };
     let finite = all_finite(o);
     let (de, max_mean, max_max, tmean) = history_summary(o);
     let emag_ratio = o.last.e_mag / o.first.e_mag;
+    // With the Dedner scalar's energy counted (information: SWIFT's E_tot leaves it out).
+    let de_psi = ((o.last.e_tot + o.last.e_psi) - (o.first.e_tot + o.first.e_psi)) / (o.first.e_tot + o.first.e_psi);
     let mut norms = vec![
         ("energy_rel_change".to_string(), de),
+        ("energy_rel_change_with_psi".to_string(), de_psi),
+        ("Epsi_over_Emag_end".to_string(), o.last.e_psi / o.last.e_mag),
         ("Emag_over_Emag0".to_string(), emag_ratio),
         ("mean_R0_end".to_string(), o.last.mean_r0),
         ("max_R0_end".to_string(), o.last.max_r0),
@@ -1031,6 +1040,7 @@ fn orszag_tang(o: &Outcome) -> Eval {
         "t = {:.4}: dE_tot/E_tot = {de:+.3e}, E_mag/E_mag0 = {emag_ratio:.4} (Phantom t=0.5: nx32 1.110, nx64 1.318; dE +5.3e-3 / +2.35e-3), mean R0 {:.3e} (Phantom nx32 1.68e-2, nx64 8.6e-3), time-mean {tmean:.3e}",
         o.time, o.last.mean_r0
     )];
+    lines.push(format!("with the Dedner scalar's energy E_psi ({:.3e} = {:.2e} E_mag at the end): dE/E = {de_psi:+.3e}", o.last.e_psi, o.last.e_psi / o.last.e_mag));
     // Energy gate: Phantom drifts +5.3e-3 (nx = 32) and +2.35e-3 (nx = 64) by t = 0.5 (SV §4.1,
     // §4.6, non-conservative Børve term); our quick rung (24 per unit length) is coarser than
     // either, so the gate is 2× the nx = 32 value: |ΔE/E| < 1e-2. Divergence gates: Phantom's
@@ -1068,11 +1078,24 @@ fn orszag_tang(o: &Outcome) -> Eval {
                     let rel = l1 / scale;
                     norms.push((format!("cut_L1_{label}"), l1));
                     norms.push((format!("cut_L1rel_{label}"), rel));
-                    // The digitised GIZMO curves are good to a few per cent only; the reference
-                    // notes recommend tolerances ≥ 5–10 % (reference.rs, SV §2): gate at 10 %
-                    // of the mean |reference| along the cut.
-                    pass &= rel < 0.1;
-                    lines.push(format!("cut y = 0.3125 ({} particles, {bins} bins): L1({label}) = {l1:.4e} = {:.1} % of mean |ref|", sel.len(), 100.0 * rel));
+                    // Gate: issue 3's figure, SWIFT's L1 against the same cut at its particle
+                    // number ([`SWIFT_OT_CUT_L1`]). At other N it is scaled at first order in
+                    // the mean spacing, (N_SWIFT/N)^{1/3}: shock-capturing SPH converges at
+                    // most at first order, so SWIFT at N < N_SWIFT would be no better than
+                    // this. (The earlier gate, 10 % of the mean |reference|, is met by no SPH
+                    // run: SWIFT's own B cuts are ≈ 25 % on that measure; it is still printed.)
+                    let swift = SWIFT_OT_CUT_L1.iter().find(|(l, _)| *l == label).map(|p| p.1).unwrap_or(f64::NAN);
+                    let gate = swift * (SWIFT_OT_N / g.len() as f64).cbrt();
+                    let ok = l1 <= gate;
+                    pass &= ok;
+                    norms.push((format!("cut_L1_over_gate_{label}"), l1 / gate));
+                    lines.push(format!(
+                        "cut y = 0.3125 ({} particles, {bins} bins): L1({label}) = {l1:.4e} = {:.1} % of mean |ref|; gate {gate:.3e} (SWIFT {swift:.3e} at N = {SWIFT_OT_N}, scaled to N = {}): {}",
+                        sel.len(),
+                        100.0 * rel,
+                        g.len(),
+                        if ok { "ok" } else { "FAIL" }
+                    ));
                     let ex: Vec<f64> = tab.x().to_vec();
                     let eq: Vec<f64> = tab.col(col).map(|c| c.to_vec()).unwrap_or_default();
                     if label == "rho" {

@@ -111,6 +111,18 @@ fn gresho_quick() {
     quick("gresho");
 }
 
+/// Orszag–Tang at the quick resolution (24 per unit length, 4,332 particles, t = 0.5): the
+/// problem's own gates — |ΔE/E| < 1e-2, Phantom's abort limits on h|∇·B|/|B|, and the GIZMO-MFM
+/// cut errors against SWIFT's figures scaled to this N (`validate_mhd::SWIFT_OT_CUT_L1`;
+/// measured 0.74 / 0.48 / 0.66 of the gates for ρ / B_x / B_y).
+#[test]
+fn orszag_tang_quick() {
+    let r = quick("orszag-tang");
+    for l in ["rho", "Bx", "By"] {
+        assert!(norm(&r, &format!("cut_L1_over_gate_{l}")) <= 1.0, "{l}\n{}", r.text);
+    }
+}
+
 // Vector potential side by side with direct induction (same ICs; docs/validation-vp.md).
 
 #[test]

@@ -55,6 +55,10 @@ impl Domain {
 /// untabulated path.
 const AXIS_TABLE: usize = 12;
 
+fn n_cells_total(cdim: &[usize; 3]) -> usize {
+    cdim[0] * cdim[1] * cdim[2]
+}
+
 /// A uniform grid of cells holding particle indices.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
@@ -69,6 +73,12 @@ pub struct CellGrid {
     pub indices: Vec<u32>,
     /// Largest interaction radius of the particles in each cell (see [`CellGrid::set_radii`]).
     pub cell_rmax: Vec<f64>,
+    /// Largest radius recorded in the cells within `rmax_global` of each cell (a box filter of
+    /// `cell_rmax` over ⌈rmax_global / cell size⌉ cells each way): no particle whose radius
+    /// reaches into a cell lies outside that window.
+    cell_rmax_near: Vec<f64>,
+    /// Cell of each particle.
+    particle_cell: Vec<u32>,
     rmax_global: f64,
 }
 
@@ -118,11 +128,11 @@ impl CellGrid {
             indices[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
-        Self { domain, origin, cdim, cell_size, cell_start, indices, cell_rmax: Vec::new(), rmax_global: 0.0 }
+        Self { domain, origin, cdim, cell_size, cell_start, indices, cell_rmax: Vec::new(), cell_rmax_near: Vec::new(), particle_cell: cells, rmax_global: 0.0 }
     }
 
     pub fn ncells(&self) -> usize {
-        self.cdim[0] * self.cdim[1] * self.cdim[2]
+        n_cells_total(&self.cdim)
     }
 
     /// Calls `f(c, d²)` for every cell c whose box comes closer than `reach` to `x`, with d²
@@ -259,7 +269,42 @@ impl CellGrid {
             }
         }
         self.rmax_global = rmax.iter().cloned().fold(0.0, f64::max);
+        // Separable running maximum over ±w cells per axis (periodic axes wrap).
+        let mut near = rmax.clone();
+        for k in 0..3 {
+            let n = self.cdim[k];
+            let w = (self.rmax_global / self.cell_size[k]).ceil() as usize;
+            let stride = [self.cdim[1] * self.cdim[2], self.cdim[2], 1][k];
+            let src = near.clone();
+            for c in 0..n_cells_total(&self.cdim) {
+                let ck = (c / stride) % n;
+                let base = c - ck * stride;
+                let mut m = 0.0f64;
+                if 2 * w + 1 >= n {
+                    for a in 0..n {
+                        m = m.max(src[base + a * stride]);
+                    }
+                } else if self.domain.periodic {
+                    for d in 0..=2 * w {
+                        let a = (ck + n + d - w) % n;
+                        m = m.max(src[base + a * stride]);
+                    }
+                } else {
+                    for a in ck.saturating_sub(w)..=(ck + w).min(n - 1) {
+                        m = m.max(src[base + a * stride]);
+                    }
+                }
+                near[c] = m;
+            }
+        }
+        self.cell_rmax_near = near;
         self.cell_rmax = rmax;
+    }
+
+    /// Largest radius of any particle that can reach particle `i` (from [`CellGrid::set_radii`]).
+    #[inline]
+    pub fn max_radius_near(&self, i: usize) -> f64 {
+        self.cell_rmax_near[self.particle_cell[i] as usize]
     }
 
     /// Largest recorded radius.
@@ -377,8 +422,8 @@ impl CellGrid {
 
     /// [`CellGrid::mutual_list`] from candidate lists that a gather already found (the
     /// density loop's final gather: `cand.of(k)` holds every j with |x_i − x_j| < `reach[k]`,
-    /// in the search's order). Where no particle's radius reaches as far as `reach[k]`
-    /// (the largest recorded radius is below it), every mutual neighbour is a candidate and
+    /// in the search's order). Where no particle that can reach i has a radius as large as
+    /// `reach[k]` ([`CellGrid::max_radius_near`] below it), every mutual neighbour is a candidate and
     /// the list is the candidates filtered by |x_i − x_j| < max(r_i, r_j); elsewhere the cell
     /// grid is searched. Either way the result holds exactly the mutual sets.
     pub fn mutual_list_from_candidates(&self, xs: &[Vec3], radius: &[f64], queries: &[usize], cand: &NeighbourList, reach: &[f64]) -> NeighbourList {
@@ -394,7 +439,7 @@ impl CellGrid {
                     let k = c * LIST_CHUNK + o;
                     let before = js.len();
                     let (x, r) = (&xs[i], radius[i]);
-                    if self.rmax_global < reach[k] {
+                    if self.max_radius_near(i) < reach[k] {
                         for &j in cand.of(k) {
                             let pj = j as usize;
                             let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
@@ -481,11 +526,11 @@ mod tests {
                         want.push(j as u32)
                     }
                 });
-                assert!(!want.is_empty());
                 assert_eq!(list.of(k), &want[..], "periodic={periodic} i={i}");
                 pairs += want.len();
             }
             assert_eq!(list.pairs(), pairs);
+            assert!(pairs > 2 * queries.len(), "too few pairs ({pairs}) to test anything");
         }
     }
 
@@ -526,6 +571,30 @@ mod tests {
         }
     }
 
+    /// Large radii in one region raise the neighbourhood maximum only within their reach:
+    /// a shock-tube-like box, radius 0.1 for x < 0.25 and 0.02 elsewhere.
+    #[test]
+    fn neighbourhood_maximum_radius_is_local() {
+        let mut s = 3u64;
+        let n = 4000;
+        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
+        let radii: Vec<f64> = x.iter().map(|p| if p.x < 0.25 { 0.1 } else { 0.02 }).collect();
+        for periodic in [true, false] {
+            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
+            let mut g = CellGrid::build(d, &x, 0.02, 64);
+            g.set_radii(&radii);
+            for i in 0..n {
+                let reaching = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[j]).map(|j| radii[j]).fold(0.0, f64::max);
+                assert!(reaching <= g.max_radius_near(i));
+                // Two cells plus the reach (0.1) away from the large-radius slab, only small radii.
+                let gap = if periodic { (x[i].x - 0.25).min(1.0 - x[i].x) } else { x[i].x - 0.25 };
+                if gap > 0.15 {
+                    assert_eq!(g.max_radius_near(i), 0.02, "periodic={periodic} x={}", x[i].x);
+                }
+            }
+        }
+    }
+
     /// A clustered-box radius distribution: most radii small, ~1 % up to 20× larger (voids).
     /// The cell scan must give exactly the brute-force mutual sets, each j once.
     #[test]
@@ -544,7 +613,11 @@ mod tests {
                 got.sort();
                 let want: Vec<usize> = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
                 assert_eq!(got, want, "periodic={periodic} i={i} r={}", radii[i]);
+                // Every radius that reaches i is within the cell's neighbourhood maximum.
+                let reaching = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[j]).map(|j| radii[j]).fold(0.0, f64::max);
+                assert!(reaching <= g.max_radius_near(i), "periodic={periodic} i={i}: {reaching} > {}", g.max_radius_near(i));
             }
+
         }
     }
 }

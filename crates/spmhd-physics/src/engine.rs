@@ -676,6 +676,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let gas = &self.state.particles.gas;
             let (out, cand) = density_with_candidates::<K>(&grid, &gas.x, &gas.mass, &gas.h, active, &hp);
             candidates = cand;
+            let eos: Vec<(f64, f64)> = active.par_iter().zip(out.par_iter()).map(|(&i, o)| (hp.pressure(o.rho, gas.u[i]), hp.sound_speed(gas.u[i]))).collect();
             let gas = &mut self.state.particles.gas;
             for (k, &i) in active.iter().enumerate() {
                 let o = out[k];
@@ -686,8 +687,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 if !o.converged {
                     self.state.h_failures += 1;
                 }
-                gas.pressure[i] = hp.pressure(o.rho, gas.u[i]);
-                gas.sound_speed[i] = hp.sound_speed(gas.u[i]);
+                (gas.pressure[i], gas.sound_speed[i]) = eos[k];
             }
         }
         if first {
@@ -721,17 +721,14 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             // Time-line length per unit physical time (1, or H with ln a): the switches evolve
             // in physical time.
             let per_unit_time = self.expansion.timeline_step(1.0, self.time());
-            for (k, &i) in active.iter().enumerate() {
-                let o = out[k];
-                let gas = &mut self.state.particles.gas;
+            // The switches of each active particle from its own fields only: evaluated in
+            // parallel, stored serially below.
+            let switches_of = |k: usize, i: usize| -> (f64, f64, f64, f64) {
+                let o = &out[k];
+                let gas = &self.state.particles.gas;
                 let dt_alpha = if first { 0.0 } else { (tl.time(self.state.ti_end[i]) - tl.time(gas.time.ti_begin[i])) / per_unit_time };
                 let hsup = K::GAMMA[2] * gas.h[i];
-                gas.div_v_prev[i] = if first { o.div_v } else { gas.div_v[i] };
-                gas.div_v[i] = o.div_v;
-                gas.curl_v[i] = o.curl_v;
-                gas.lap_u[i] = o.lap_u;
-                gas.v_sig[i] = o.v_sig;
-                gas.alpha_visc_max_ngb[i] = o.alpha_visc_max_ngb;
+                let div_v_prev = if first { o.div_v } else { gas.div_v[i] };
                 // The switches work in physical units, as SWIFT's SPHENIX `hydro_prepare_force`
                 // does: ∇·v (with the Hubble flow), ∇×v and dt_alpha are physical already; the
                 // smoothing length and support become a h, the sound and signal speeds
@@ -743,9 +740,25 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 let (a_c, fss) = (self.ctx.a, self.ctx.a_factor_sound_speed);
                 let (h_p, hsup_p, c_p) = (a_c * gas.h[i], a_c * hsup, fss * gas.sound_speed[i]);
                 let (v_sig_p, v_sig_cd_p, lap_u_p) = (fss * o.v_sig, fss * o.v_sig_cd, o.lap_u * fss / a_c);
-                gas.balsara[i] = switches::balsara_factor(&hp, o.div_v, o.curl_v, c_p, h_p);
-                gas.alpha_visc[i] = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, gas.div_v_prev[i], o.curl_v, c_p, v_sig_p, v_sig_cd_p, hsup_p, h_p, dt_alpha);
-                gas.alpha_diff[i] = switches::diffusion_alpha(&hp, gas.alpha_diff[i], lap_u_p, gas.u[i], v_sig_p, hsup_p, o.alpha_visc_max_ngb, dt_alpha);
+                let balsara = switches::balsara_factor(&hp, o.div_v, o.curl_v, c_p, h_p);
+                let alpha_visc = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, div_v_prev, o.curl_v, c_p, v_sig_p, v_sig_cd_p, hsup_p, h_p, dt_alpha);
+                let alpha_diff = switches::diffusion_alpha(&hp, gas.alpha_diff[i], lap_u_p, gas.u[i], v_sig_p, hsup_p, o.alpha_visc_max_ngb, dt_alpha);
+                (div_v_prev, balsara, alpha_visc, alpha_diff)
+            };
+            let sw: Vec<(f64, f64, f64, f64)> = active.par_iter().enumerate().map(|(k, &i)| switches_of(k, i)).collect();
+            for (k, &i) in active.iter().enumerate() {
+                let o = out[k];
+                let gas = &mut self.state.particles.gas;
+                let (div_v_prev, balsara, alpha_visc, alpha_diff) = sw[k];
+                gas.div_v_prev[i] = div_v_prev;
+                gas.div_v[i] = o.div_v;
+                gas.curl_v[i] = o.curl_v;
+                gas.lap_u[i] = o.lap_u;
+                gas.v_sig[i] = o.v_sig;
+                gas.alpha_visc_max_ngb[i] = o.alpha_visc_max_ngb;
+                gas.balsara[i] = balsara;
+                gas.alpha_visc[i] = alpha_visc;
+                gas.alpha_diff[i] = alpha_diff;
                 if let Some(m) = mhd.as_mut() {
                     self.scheme.end_gradient(gas, m, i, o.mhd, &self.ctx);
                 }

@@ -12,7 +12,11 @@ pub struct Totals {
     pub e_kin: f64,
     pub e_therm: f64,
     pub e_mag: f64,
+    /// E_tot = E_kin + E_therm + E_mag (SWIFT's total; the Dedner scalar's energy is apart).
     pub e_tot: f64,
+    /// Energy of the Dedner scalar, Σ m (ψ/c_h)² / (2 μ₀ ρ) (Tricco & Price 2012 eq. 25):
+    /// hyperbolic cleaning trades it with E_mag, the parabolic term damps it. Not in E_tot.
+    pub e_psi: f64,
     /// Mean and max h|∇·B|/|B| over particles with |B| > 0.1 B_rms.
     pub mean_r0: f64,
     pub max_r0: f64,
@@ -27,8 +31,8 @@ pub struct Totals {
 }
 
 impl Totals {
-    pub const COLUMNS: [&'static str; 19] = [
-        "Step", "Time", "Mass", "Px", "Py", "Pz", "Ekin", "Etherm", "Emag", "Etot", "MeanR0", "MaxR0", "CrossHelicity", "Brms", "MaxRelDivB", "Pnorm", "Mstars", "Eradiated", "Efeedback",
+    pub const COLUMNS: [&'static str; 20] = [
+        "Step", "Time", "Mass", "Px", "Py", "Pz", "Ekin", "Etherm", "Emag", "Etot", "MeanR0", "MaxR0", "CrossHelicity", "Brms", "MaxRelDivB", "Pnorm", "Mstars", "Eradiated", "Efeedback", "Epsi",
     ];
     pub fn row(&self) -> Vec<f64> {
         vec![
@@ -51,6 +55,7 @@ impl Totals {
             self.m_stars,
             self.e_radiated,
             self.e_feedback,
+            self.e_psi,
         ]
     }
 }
@@ -87,6 +92,9 @@ pub fn totals(p: &Particles, mu_0: f64) -> Totals {
             b2sum += b.norm_squared();
             t.e_mag += 0.5 * g.mass[i] * b.norm_squared() / (g.rho[i] * mu_0);
             t.cross_helicity += g.mass[i] * g.v[i].dot(&mhd.b_over_rho[i]);
+            if let Some(p) = mhd.psi_over_ch.get(i) {
+                t.e_psi += 0.5 * g.mass[i] * p * p / (g.rho[i] * mu_0);
+            }
         }
         t.b_rms = (b2sum / n).sqrt();
         let (mut sum, mut cnt, mut max) = (0.0, 0usize, 0.0f64);

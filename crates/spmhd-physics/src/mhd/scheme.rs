@@ -74,10 +74,10 @@ pub trait MhdScheme: Copy + Send + Sync + 'static {
     /// The scheme has a smoothing pass between the gradient and the force loop (see the module
     /// docs); `false` compiles it away.
     const NEEDS_SMOOTHING: bool = false;
-    type Grad: Default + Copy + Send;
-    type Force: Default + Copy + Send;
+    type Grad: Default + Copy + Send + Sync;
+    type Force: Default + Copy + Send + Sync;
     /// Smoothing-pass accumulator (`()` for schemes without the pass).
-    type Smooth: Default + Copy + Send;
+    type Smooth: Default + Copy + Send + Sync;
 
     /// Called once after the first density loop: turn the scene's comoving B_c (= a^{3γ/2}
     /// B_phys) into the evolved variables (B_c/ρ_c, SWIFT `mhd_convert_quantities`).
