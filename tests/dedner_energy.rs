@@ -41,7 +41,9 @@ fn hyperbolic_cleaning_trades_magnetic_energy_for_psi_energy() {
     // ψ takes a measurable share of the field energy (the monopole's ∇·B is O(B/h)).
     assert!(gain_psi > 1e-4 * a.e_mag, "E_psi gained only {gain_psi:.3e} of E_mag0 {:.3e}", a.e_mag);
     // The exchange: E_tot alone falls by about what ψ gains, and counting ψ closes the budget
-    // to a small fraction of that gain (the leapfrog's error; measured below).
+    // to a small fraction of that gain. Measured (31,250 particles, 32 steps, t = 0.1):
+    // ΔE_psi = +3.99e-3, ΔE_tot = −3.98e-3, Δ(E_tot + E_psi) = +4.6e-6, i.e. 1.2e-3 of the
+    // gain (the leapfrog's error); the gate, 2e-2 of the gain, leaves a factor 17.
     assert!(d_tot < -0.5 * gain_psi, "E_tot changed by {d_tot:.3e}, E_psi by {gain_psi:.3e}");
-    assert!(d_with_psi.abs() < 0.2 * gain_psi, "E_tot + E_psi changed by {d_with_psi:.3e} against a ψ gain of {gain_psi:.3e}");
+    assert!(d_with_psi.abs() < 2e-2 * gain_psi, "E_tot + E_psi changed by {d_with_psi:.3e} against a ψ gain of {gain_psi:.3e}");
 }

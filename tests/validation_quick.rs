@@ -114,7 +114,8 @@ fn gresho_quick() {
 /// Orszag–Tang at the quick resolution (24 per unit length, 4,332 particles, t = 0.5): the
 /// problem's own gates — |ΔE/E| < 1e-2, Phantom's abort limits on h|∇·B|/|B|, and the GIZMO-MFM
 /// cut errors against SWIFT's figures scaled to this N (`validate_mhd::SWIFT_OT_CUT_L1`;
-/// measured 0.74 / 0.48 / 0.66 of the gates for ρ / B_x / B_y).
+/// measured L1 2.88e-2 / 4.61e-2 / 8.30e-2 for ρ / B_x / B_y, 0.71 / 0.51 / 0.67 of the gates;
+/// at SWIFT's N the gate is SWIFT's figure, which ρ misses by 2 %: docs/validation.md).
 #[test]
 fn orszag_tang_quick() {
     let r = quick("orszag-tang");
