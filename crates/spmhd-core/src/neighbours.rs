@@ -51,9 +51,33 @@ impl Domain {
     }
 }
 
-/// Most cells per axis that [`CellGrid::cells_near`] tabulates; wider queries take the
-/// untabulated path.
+/// Most cells per axis that [`CellGrid::cells_near`] tabulates on the stack; wider queries
+/// tabulate on the heap.
 const AXIS_TABLE: usize = 12;
+
+/// Calls `f(c, d²)` for every cell c = o_0 + o_1 + o_2 of the per-axis tables (offset, d²)
+/// whose summed d² is below `reach2`, pruning on the partial sums.
+#[inline(always)]
+fn visit_tabulated<F: FnMut(usize, f64)>(tab: [&[(usize, f64)]; 3], reach2: f64, mut f: F) {
+    for &(oi, d0) in tab[0] {
+        if d0 >= reach2 {
+            continue;
+        }
+        for &(oj, d1) in tab[1] {
+            let d01 = d0 + d1;
+            if d01 >= reach2 {
+                continue;
+            }
+            let oij = oi + oj;
+            for &(ok, d2) in tab[2] {
+                let dd = d01 + d2;
+                if dd < reach2 {
+                    f(oij + ok, dd);
+                }
+            }
+        }
+    }
+}
 
 fn n_cells_total(cdim: &[usize; 3]) -> usize {
     cdim[0] * cdim[1] * cdim[2]
@@ -140,10 +164,10 @@ impl CellGrid {
     ///
     /// The per-axis cell indices and distances are tabulated once per query (at most
     /// [`AXIS_TABLE`] cells an axis), so the innermost loop does no division or periodic-image
-    /// arithmetic (docs/performance.md, hotspot 1c). Cells are visited in the same order either
-    /// way, so results do not depend on the path taken.
+    /// arithmetic (docs/performance.md, hotspot 1c). Cells are visited in the same order as by
+    /// the untabulated loop of session 9.
     #[inline(always)]
-    fn cells_near<F: FnMut(usize, f64)>(&self, x: &Vec3, reach: f64, mut f: F) {
+    fn cells_near<F: FnMut(usize, f64)>(&self, x: &Vec3, reach: f64, f: F) {
         let mut lo = [0i64; 3];
         let mut hi = [0i64; 3];
         for k in 0..3 {
@@ -182,62 +206,25 @@ impl CellGrid {
         };
         let reach2 = reach * reach;
         let stride = [self.cdim[1] * self.cdim[2], self.cdim[2], 1];
+        // Per axis: offset of each cell along the axis (index × stride) and its d².
+        let entry = |k: usize, c: i64| {
+            let d = axis_d(k, c);
+            (c.rem_euclid(self.cdim[k] as i64) as usize * stride[k], d * d)
+        };
         if (0..3).all(|k| hi[k] - lo[k] < AXIS_TABLE as i64) {
-            // Tabulated path: offset of the cell along the axis (index × stride) and its d².
             let mut tab = [[(0usize, 0.0f64); AXIS_TABLE]; 3];
             let mut len = [0usize; 3];
             for k in 0..3 {
-                let n = self.cdim[k] as i64;
                 for c in lo[k]..=hi[k] {
-                    let d = axis_d(k, c);
-                    tab[k][len[k]] = (c.rem_euclid(n) as usize * stride[k], d * d);
+                    tab[k][len[k]] = entry(k, c);
                     len[k] += 1;
                 }
             }
-            for &(oi, d0) in &tab[0][..len[0]] {
-                if d0 >= reach2 {
-                    continue;
-                }
-                for &(oj, d1) in &tab[1][..len[1]] {
-                    let d01 = d0 + d1;
-                    if d01 >= reach2 {
-                        continue;
-                    }
-                    let oij = oi + oj;
-                    for &(ok, d2) in &tab[2][..len[2]] {
-                        let dd = d01 + d2;
-                        if dd < reach2 {
-                            f(oij + ok, dd);
-                        }
-                    }
-                }
-            }
-            return;
-        }
-        let (n0, n1, n2) = (self.cdim[0] as i64, self.cdim[1] as i64, self.cdim[2] as i64);
-        for i in lo[0]..=hi[0] {
-            let ci = i.rem_euclid(n0) as usize;
-            let d0 = axis_d(0, i);
-            let d0 = d0 * d0;
-            if d0 >= reach2 {
-                continue;
-            }
-            for j in lo[1]..=hi[1] {
-                let cj = j.rem_euclid(n1) as usize;
-                let d1 = axis_d(1, j);
-                let d01 = d0 + d1 * d1;
-                if d01 >= reach2 {
-                    continue;
-                }
-                for k in lo[2]..=hi[2] {
-                    let ck = k.rem_euclid(n2) as usize;
-                    let d2 = axis_d(2, k);
-                    let dd = d01 + d2 * d2;
-                    if dd < reach2 {
-                        f(ci * stride[0] + cj * stride[1] + ck, dd);
-                    }
-                }
-            }
+            visit_tabulated([&tab[0][..len[0]], &tab[1][..len[1]], &tab[2][..len[2]]], reach2, f);
+        } else {
+            // Wide queries (a reach of many cells): the same tables on the heap.
+            let tab: Vec<Vec<(usize, f64)>> = (0..3).map(|k| (lo[k]..=hi[k]).map(|c| entry(k, c)).collect()).collect();
+            visit_tabulated([&tab[0], &tab[1], &tab[2]], reach2, f);
         }
     }
 
@@ -371,6 +358,26 @@ impl NeighbourList {
     pub fn bytes(&self) -> usize {
         self.start.capacity() * std::mem::size_of::<usize>() + self.j.capacity() * std::mem::size_of::<u32>()
     }
+    /// Builds the list of `queries` in parallel over chunks of [`LIST_CHUNK`] queries:
+    /// `push(k, i, js)` appends the neighbours of the k-th query, particle i, to `js`.
+    pub fn build<P: Fn(usize, usize, &mut Vec<u32>) + Sync>(queries: &[usize], push: P) -> Self {
+        use rayon::prelude::*;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+            .par_chunks(LIST_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut count = Vec::with_capacity(chunk.len());
+                let mut js = Vec::with_capacity(chunk.len() * 64);
+                for (o, &i) in chunk.iter().enumerate() {
+                    let before = js.len();
+                    push(c * LIST_CHUNK + o, i, &mut js);
+                    count.push((js.len() - before) as u32);
+                }
+                (count, js)
+            })
+            .collect();
+        Self::from_chunks(&parts)
+    }
     /// Joins per-chunk parts (neighbour counts of consecutive queries, their neighbours) into
     /// one list, in order.
     pub fn from_chunks(parts: &[(Vec<u32>, Vec<u32>)]) -> Self {
@@ -399,25 +406,17 @@ impl CellGrid {
     /// [`CellGrid::set_radii`] (`radius` must be the same array): every j ≠ i with
     /// |x_i − x_j| < max(r_i, r_j). Runs in parallel over chunks of queries.
     pub fn mutual_list(&self, xs: &[Vec3], radius: &[f64], queries: &[usize]) -> NeighbourList {
-        use rayon::prelude::*;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
-            .par_chunks(LIST_CHUNK)
-            .map(|chunk| {
-                let mut count = Vec::with_capacity(chunk.len());
-                let mut js = Vec::with_capacity(chunk.len() * 64);
-                for &i in chunk {
-                    let before = js.len();
-                    self.for_each_mutual(xs, radius, &xs[i], radius[i], |j, _, _| {
-                        if j != i {
-                            js.push(j as u32);
-                        }
-                    });
-                    count.push((js.len() - before) as u32);
-                }
-                (count, js)
-            })
-            .collect();
-        NeighbourList::from_chunks(&parts)
+        NeighbourList::build(queries, |_, i, js| self.push_mutual(xs, radius, i, js))
+    }
+
+    /// Appends the mutual neighbours j ≠ i of particle i to `js`, in the search's order.
+    #[inline]
+    fn push_mutual(&self, xs: &[Vec3], radius: &[f64], i: usize, js: &mut Vec<u32>) {
+        self.for_each_mutual(xs, radius, &xs[i], radius[i], |j, _, _| {
+            if j != i {
+                js.push(j as u32);
+            }
+        });
     }
 
     /// [`CellGrid::mutual_list`] from candidate lists that a gather already found (the
@@ -427,40 +426,22 @@ impl CellGrid {
     /// the list is the candidates filtered by |x_i − x_j| < max(r_i, r_j); elsewhere the cell
     /// grid is searched. Either way the result holds exactly the mutual sets.
     pub fn mutual_list_from_candidates(&self, xs: &[Vec3], radius: &[f64], queries: &[usize], cand: &NeighbourList, reach: &[f64]) -> NeighbourList {
-        use rayon::prelude::*;
         assert_eq!(cand.len(), queries.len(), "one candidate list per query");
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
-            .par_chunks(LIST_CHUNK)
-            .enumerate()
-            .map(|(c, chunk)| {
-                let mut count = Vec::with_capacity(chunk.len());
-                let mut js = Vec::with_capacity(chunk.len() * 64);
-                for (o, &i) in chunk.iter().enumerate() {
-                    let k = c * LIST_CHUNK + o;
-                    let before = js.len();
-                    let (x, r) = (&xs[i], radius[i]);
-                    if self.max_radius_near(i) < reach[k] {
-                        for &j in cand.of(k) {
-                            let pj = j as usize;
-                            let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
-                            let rr = r.max(radius[pj]);
-                            if d2 < rr * rr && pj != i {
-                                js.push(j);
-                            }
-                        }
-                    } else {
-                        self.for_each_mutual(xs, radius, x, r, |j, _, _| {
-                            if j != i {
-                                js.push(j as u32);
-                            }
-                        });
+        NeighbourList::build(queries, |k, i, js| {
+            if self.max_radius_near(i) < reach[k] {
+                let (x, r) = (&xs[i], radius[i]);
+                for &j in cand.of(k) {
+                    let pj = j as usize;
+                    let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
+                    let rr = r.max(radius[pj]);
+                    if d2 < rr * rr && pj != i {
+                        js.push(j);
                     }
-                    count.push((js.len() - before) as u32);
                 }
-                (count, js)
-            })
-            .collect();
-        NeighbourList::from_chunks(&parts)
+            } else {
+                self.push_mutual(xs, radius, i, js);
+            }
+        })
     }
 }
 
