@@ -43,7 +43,7 @@ use spmhd_core::config::Config;
 use spmhd_core::kernel::Kernel;
 use spmhd_core::neighbours::{CellGrid, Domain, NeighbourList};
 use spmhd_core::particles::{Gas, MhdFields, Particles, Vec3};
-use spmhd_physics::engine::{Engine, IntegratorParams};
+use spmhd_physics::engine::{Engine, IntegratorParams, Phase};
 use spmhd_physics::hydro::density::{density, density_with_candidates, Candidates, DensityOut};
 use spmhd_physics::hydro::force::{force, ForceOut};
 use spmhd_physics::hydro::gradient::{gradient, GradientOut};
@@ -543,12 +543,23 @@ impl SchemeVisitor for Bench<'_> {
                 // Later all-active steps (drift, kicks, time steps included).
                 let (mut walls, mut cpus) = (Vec::new(), Vec::new());
                 let mut active_ok = true;
+                let phases_before: Vec<f64> = Phase::ALL.iter().map(|&p| fx.engine.timers.get(p)).collect();
                 for _ in 0..reps("step") {
                     let (rep, w, c) = timed(|| fx.engine.step());
                     active_ok &= rep?.active == n;
                     walls.push(w);
                     cpus.push(c);
                 }
+                // Where a step's wall time goes (the engine's phase timers, mean per step).
+                let nsteps = reps("step").max(1) as f64;
+                let phases: String = Phase::ALL
+                    .iter()
+                    .zip(&phases_before)
+                    .map(|(&p, b)| (p, (fx.engine.timers.get(p) - b) / nsteps))
+                    .filter(|&(_, s)| s > 0.0)
+                    .map(|(p, s)| format!("{} {:.3}", p.name(), s))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 fx.refresh();
                 // Neighbour and h-iteration statistics of the state the loops are timed on.
                 // (Skipped in profiling mode, `SPMHD_BENCH_ONLY`, so that it does not pollute the profile.)
@@ -564,8 +575,8 @@ impl SchemeVisitor for Bench<'_> {
                 }
                 let step_ngb = ngb.gather + 2.0 * ngb.mutual;
                 rows.push(Row { what: "step-first", threads: t, walls: first.0, cpus: first.1, ngb: step_ngb, note: "fresh engine: density+gradient+force, EOS, 2 grids, time steps".into() });
-                rows.push(Row { what: "step", threads: t, walls, cpus, ngb: step_ngb, note: if active_ok { "later step, all active (fixed dt)".into() } else { "later step: NOT all active".into() } });
-                let (walls, cpus) = time_it(reps("grid"), || fx.build_grid()); rows.push(Row { what: "grid", threads: t, walls, cpus, ngb: 0.0, note: "cell grid + radii (serial; 2 per step)".into() });
+                rows.push(Row { what: "step", threads: t, walls, cpus, ngb: step_ngb, note: if active_ok { format!("later step, all active (fixed dt); s per step: {phases}") } else { "later step: NOT all active".into() } });
+                let (walls, cpus) = time_it(reps("grid"), || fx.build_grid()); rows.push(Row { what: "grid", threads: t, walls, cpus, ngb: 0.0, note: "cell grid + radii (one per step)".into() });
                 let (walls, cpus) = time_it(reps("density"), || fx.density_cold()); rows.push(Row { what: "density", threads: t, walls, cpus, ngb: ngb.gather, note: format!("from IC h guess, {:.2} iterations ({} particles > 5)", iters.0, slow_h.0) });
                 let (walls, cpus) = time_it(reps("density-warm"), || fx.density_warm()); rows.push(Row { what: "density-warm", threads: t, walls, cpus, ngb: ngb.gather, note: format!("from converged h, static positions, {:.2} iterations ({} particles > 5)", iters.1, slow_h.1) });
                 let (walls, cpus) = time_it(reps("neighbour-list"), || fx.neighbour_list()); rows.push(Row { what: "neighbour-list", threads: t, walls, cpus, ngb: ngb.mutual, note: format!("mutual list for gradient + force from the density candidates ({:.0} MB)", fx.ngb.bytes() as f64 / 1e6) });

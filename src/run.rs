@@ -60,6 +60,8 @@ pub struct RunSummary {
     pub first: Totals,
     pub last: Totals,
     pub wakeups: u64,
+    /// Re-sorts of the gas store into cell order (`Scheduler:cell_sort_interval`).
+    pub cell_sorts: u64,
     /// Wall time per engine phase (`spmhd_physics::engine::PhaseTimers::summary`).
     pub phase_timers: String,
 }
@@ -331,6 +333,7 @@ pub fn fof_at_snapshot(cfg: &Config, snapshot: &Path, index: usize) -> Result<Pa
 
 /// Attaches the background and gravity the configuration asks for.
 pub fn configure<K: Kernel, M: MhdScheme>(cfg: &Config, mut e: Engine<K, M>) -> Result<Engine<K, M>, RunError> {
+    e.cell_sort_interval = cfg.scheduler.cell_sort_interval.unwrap_or(spmhd_physics::engine::DEFAULT_CELL_SORT_INTERVAL);
     if let Some(c) = cosmology(cfg)? {
         e = e.with_expansion(Box::new(expansion_of(&c)));
     }
@@ -641,7 +644,8 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
     summary.steps = engine.state.step;
     summary.final_time = engine.time();
     summary.wakeups = engine.state.wakeups;
-    summary.phase_timers = engine.timers.summary();
+    summary.cell_sorts = engine.state.cell_sorts;
+    summary.phase_timers = format!("{}; {} re-sorts into cell order", engine.timers.summary(), engine.state.cell_sorts);
     if let Some([b, w, m]) = engine.gravity.as_ref().and_then(|g| g.treepm_seconds()) {
         summary.phase_timers += &format!(" [gravity: tree build {b:.2} s, tree walk {w:.2} s, mesh {m:.2} s]");
     }

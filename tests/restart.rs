@@ -93,6 +93,11 @@ fn stop_and_resume_is_bit_identical(cfg: &Config, second: u64) {
     assert_eq!(b3.steps, a.steps, "total step count differs from the uninterrupted run");
     assert_eq!(b3.final_time.to_bits(), a.final_time.to_bits());
     assert_eq!(b3.wakeups, a.wakeups, "limiter wake-ups differ");
+    // The store was re-sorted into cell order during the run, and the resumed sessions did
+    // so at the same steps (the update counter is part of the restart state).
+    eprintln!("  re-sorts into cell order: {} before the first stop, {} in all", b1.cell_sorts, a.cell_sorts);
+    assert!(a.cell_sorts > b1.cell_sorts, "no re-sort into cell order after the first stop ({} / {})", b1.cell_sorts, a.cell_sorts);
+    assert_eq!(b3.cell_sorts, a.cell_sorts, "re-sorts differ");
     assert_eq!(b3.last.e_tot.to_bits(), a.last.e_tot.to_bits(), "final total energy {} vs {}", b3.last.e_tot, a.last.e_tot);
 
     // Each snapshot written exactly once across the three sessions, under the same names.
@@ -116,13 +121,14 @@ fn stop_and_resume_is_bit_identical(cfg: &Config, second: u64) {
 #[test]
 fn mhd_orszag_tang_restart_is_bit_identical() {
     // 1,200 particles, ~72 steps; the time-bin hierarchy is in use from step ~61.
-    let cfg = orszag_tang(12, 0.1, 0.04, &[]);
+    // Re-sorted into cell order after every particle-update per particle.
+    let cfg = orszag_tang(12, 0.1, 0.04, &["Scheduler:cell_sort_interval=1"]);
     stop_and_resume_is_bit_identical(&cfg, 5);
 }
 
 #[test]
 fn hydro_sedov_restart_is_bit_identical() {
     // 1,024 particles; the blast spreads the particles over several time bins.
-    let cfg = problem("sedov", 10, 0.05, 0.0125, &[]);
+    let cfg = problem("sedov", 10, 0.05, 0.0125, &["Scheduler:cell_sort_interval=1"]);
     stop_and_resume_is_bit_identical(&cfg, 5);
 }

@@ -397,6 +397,11 @@ pub struct Scheduler {
     /// Worker threads (0 = all cores); the CLI's `--threads` wins.
     #[serde(default)]
     pub threads: Option<usize>,
+    /// Gas particle-updates per particle between re-sorts of the particle store into cell
+    /// order (memory locality of the neighbour loops as particles mix); 0 never re-sorts.
+    /// Default 4 (`spmhd_physics::engine::DEFAULT_CELL_SORT_INTERVAL`).
+    #[serde(default)]
+    pub cell_sort_interval: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -742,6 +747,11 @@ impl Config {
         }
         if !(self.sph.adiabatic_index > 1.0) {
             return bad("SPH:adiabatic_index", "must be > 1");
+        }
+        if let Some(s) = self.scheduler.cell_sort_interval {
+            if !(s >= 0.0 && s.is_finite()) {
+                return bad("Scheduler:cell_sort_interval", "must be a finite number ≥ 0 (particle-updates per particle between re-sorts; 0 = never, default 4)");
+            }
         }
         if self.ics.file_name.is_none() && self.ics.problem.is_none() {
             return Err(ConfigError::Missing {

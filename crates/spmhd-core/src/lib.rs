@@ -9,6 +9,7 @@ pub mod kernel;
 pub mod neighbours;
 pub mod particles;
 pub mod registry;
+pub mod scatter;
 pub mod timeline;
 pub mod traits;
 pub mod units;

@@ -137,7 +137,10 @@ impl CellGrid {
             }
             (c[0] * cdim[1] + c[1]) * cdim[2] + c[2]
         };
-        let cells: Vec<u32> = x.iter().map(|p| cell_of(p) as u32).collect();
+        let cells: Vec<u32> = {
+            use rayon::prelude::*;
+            x.par_iter().with_min_len(4096).map(|p| cell_of(p) as u32).collect()
+        };
         let mut count = vec![0u32; ncells + 1];
         for &c in &cells {
             count[c as usize + 1] += 1;
@@ -248,13 +251,14 @@ impl CellGrid {
     /// Records each particle's interaction radius (e.g. its kernel support), so that
     /// [`CellGrid::for_each_mutual`] can skip cells that no particle's support reaches.
     pub fn set_radii(&mut self, radius: &[f64]) {
+        use rayon::prelude::*;
         let n = self.ncells();
-        let mut rmax = vec![0.0f64; n];
-        for c in 0..n {
-            for &p in &self.indices[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
-                rmax[c] = rmax[c].max(radius[p as usize]);
-            }
-        }
+        let (indices, cell_start) = (&self.indices, &self.cell_start);
+        let rmax: Vec<f64> = (0..n)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|c| indices[cell_start[c] as usize..cell_start[c + 1] as usize].iter().fold(0.0f64, |m, &p| m.max(radius[p as usize])))
+            .collect();
         self.rmax_global = rmax.iter().cloned().fold(0.0, f64::max);
         // Separable running maximum over ±w cells per axis (periodic axes wrap).
         let mut near = rmax.clone();
@@ -263,7 +267,7 @@ impl CellGrid {
             let w = (self.rmax_global / self.cell_size[k]).ceil() as usize;
             let stride = [self.cdim[1] * self.cdim[2], self.cdim[2], 1][k];
             let src = near.clone();
-            for c in 0..n_cells_total(&self.cdim) {
+            near.par_iter_mut().enumerate().with_min_len(1024).for_each(|(c, out)| {
                 let ck = (c / stride) % n;
                 let base = c - ck * stride;
                 let mut m = 0.0f64;
@@ -281,8 +285,8 @@ impl CellGrid {
                         m = m.max(src[base + a * stride]);
                     }
                 }
-                near[c] = m;
-            }
+                *out = m;
+            });
         }
         self.cell_rmax_near = near;
         self.cell_rmax = rmax;
@@ -330,71 +334,103 @@ impl CellGrid {
 /// (docs/performance.md, hotspot 1a). Neighbours are stored in the order
 /// [`CellGrid::for_each_mutual`] visits them, so sums over a list are bit-identical to sums
 /// over the search.
+///
+/// The list is kept as the parallel builder's chunks of [`LIST_CHUNK`] consecutive queries
+/// (each its own compressed rows): joining them into one array was a serial copy of the
+/// whole list (50–110 MB at 64³) every step (docs/performance.md, session 11).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    /// Start of query k's neighbours in `j` (length queries + 1).
-    start: Vec<usize>,
-    j: Vec<u32>,
+    /// log2 of the queries per chunk (every chunk but the last holds exactly 2^shift).
+    shift: u32,
+    chunks: Vec<ListChunk>,
+    queries: usize,
+}
+
+/// One chunk of a [`NeighbourList`]: the neighbours of consecutive queries.
+#[derive(Clone, Debug, Default)]
+pub struct ListChunk {
+    /// Start of each query's neighbours in `j` (length queries + 1, from 0).
+    pub start: Vec<u32>,
+    pub j: Vec<u32>,
+}
+
+impl ListChunk {
+    /// An empty chunk with room for `queries` queries and `pairs` neighbours.
+    pub fn with_capacity(queries: usize, pairs: usize) -> Self {
+        let mut start = Vec::with_capacity(queries + 1);
+        start.push(0);
+        Self { start, j: Vec::with_capacity(pairs) }
+    }
+    /// Closes the current query: the neighbours pushed to `j` since the last call are its.
+    #[inline]
+    pub fn end_query(&mut self) {
+        assert!(self.j.len() <= u32::MAX as usize, "neighbour list chunk over 2^32 pairs");
+        self.start.push(self.j.len() as u32);
+    }
+    fn queries(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
 }
 
 impl NeighbourList {
     /// Neighbours of the k-th query particle.
     #[inline(always)]
     pub fn of(&self, k: usize) -> &[u32] {
-        &self.j[self.start[k]..self.start[k + 1]]
+        let c = &self.chunks[k >> self.shift];
+        let o = k & ((1usize << self.shift) - 1);
+        &c.j[c.start[o] as usize..c.start[o + 1] as usize]
     }
     /// Number of query particles.
     pub fn len(&self) -> usize {
-        self.start.len().saturating_sub(1)
+        self.queries
     }
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
     /// Total number of (query, neighbour) pairs.
     pub fn pairs(&self) -> usize {
-        self.j.len()
+        self.chunks.iter().map(|c| c.j.len()).sum()
     }
     /// Heap bytes held by the list.
     pub fn bytes(&self) -> usize {
-        self.start.capacity() * std::mem::size_of::<usize>() + self.j.capacity() * std::mem::size_of::<u32>()
+        self.chunks.iter().map(|c| (c.start.capacity() + c.j.capacity()) * std::mem::size_of::<u32>()).sum::<usize>() + self.chunks.capacity() * std::mem::size_of::<ListChunk>()
     }
     /// Builds the list of `queries` in parallel over chunks of [`LIST_CHUNK`] queries:
     /// `push(k, i, js)` appends the neighbours of the k-th query, particle i, to `js`.
     pub fn build<P: Fn(usize, usize, &mut Vec<u32>) + Sync>(queries: &[usize], push: P) -> Self {
         use rayon::prelude::*;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+        let chunks: Vec<ListChunk> = queries
             .par_chunks(LIST_CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                let mut count = Vec::with_capacity(chunk.len());
-                let mut js = Vec::with_capacity(chunk.len() * 64);
+                let mut part = ListChunk::with_capacity(chunk.len(), chunk.len() * 64);
                 for (o, &i) in chunk.iter().enumerate() {
-                    let before = js.len();
-                    push(c * LIST_CHUNK + o, i, &mut js);
-                    count.push((js.len() - before) as u32);
+                    push(c * LIST_CHUNK + o, i, &mut part.j);
+                    part.end_query();
                 }
-                (count, js)
+                part
             })
             .collect();
-        Self::from_chunks(&parts)
+        Self::from_chunks(chunks)
     }
-    /// Joins per-chunk parts (neighbour counts of consecutive queries, their neighbours) into
-    /// one list, in order.
-    pub fn from_chunks(parts: &[(Vec<u32>, Vec<u32>)]) -> Self {
-        let total: usize = parts.iter().map(|p| p.1.len()).sum();
-        let queries: usize = parts.iter().map(|p| p.0.len()).sum();
-        let mut start = Vec::with_capacity(queries + 1);
-        let mut j = Vec::with_capacity(total);
-        start.push(0);
-        for (count, js) in parts {
-            let mut s = *start.last().unwrap();
-            for &c in count {
-                s += c as usize;
-                start.push(s);
-            }
-            j.extend_from_slice(js);
+    /// A list from its chunks, in query order. Every chunk but the last must hold the same
+    /// power-of-two number of queries (a builder's chunks of [`LIST_CHUNK`]); other layouts
+    /// are joined into one chunk.
+    pub fn from_chunks(chunks: Vec<ListChunk>) -> Self {
+        let queries: usize = chunks.iter().map(ListChunk::queries).sum();
+        let per_chunk = chunks.first().map_or(1, ListChunk::queries).max(1);
+        let uniform = per_chunk.is_power_of_two() && chunks.iter().rev().skip(1).all(|c| c.queries() == per_chunk) && chunks.last().is_none_or(|c| c.queries() <= per_chunk);
+        if uniform {
+            return NeighbourList { shift: per_chunk.trailing_zeros(), chunks, queries };
         }
-        NeighbourList { start, j }
+        let mut one = ListChunk::with_capacity(queries, chunks.iter().map(|c| c.j.len()).sum());
+        for c in &chunks {
+            for w in c.start.windows(2) {
+                one.j.extend_from_slice(&c.j[w[0] as usize..w[1] as usize]);
+                one.end_query();
+            }
+        }
+        NeighbourList { shift: usize::BITS - 1, chunks: vec![one], queries }
     }
 }
 
@@ -448,6 +484,35 @@ impl CellGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn neighbour_list_chunks_uniform_or_joined() {
+        let chunk = |rows: &[&[u32]]| {
+            let mut c = ListChunk::with_capacity(rows.len(), 8);
+            for r in rows {
+                c.j.extend_from_slice(r);
+                c.end_query();
+            }
+            c
+        };
+        let rows: [&[u32]; 5] = [&[1, 2], &[], &[3], &[4, 5, 6], &[7]];
+        // Uniform power-of-two chunks (2, 2, 1): kept as they are.
+        let a = NeighbourList::from_chunks(vec![chunk(&rows[0..2]), chunk(&rows[2..4]), chunk(&rows[4..5])]);
+        // Uneven chunks (3, 1, 1) and a non-power-of-two size (3, 2): joined into one.
+        let b = NeighbourList::from_chunks(vec![chunk(&rows[0..3]), chunk(&rows[3..4]), chunk(&rows[4..5])]);
+        let c = NeighbourList::from_chunks(vec![chunk(&rows[0..3]), chunk(&rows[3..5])]);
+        for l in [&a, &b, &c] {
+            assert_eq!(l.len(), 5);
+            assert_eq!(l.pairs(), 7);
+            for (k, r) in rows.iter().enumerate() {
+                assert_eq!(l.of(k), *r, "query {k}");
+            }
+        }
+        assert_eq!(a.chunks.len(), 3);
+        assert_eq!(b.chunks.len(), 1);
+        assert_eq!(c.chunks.len(), 1);
+        assert!(NeighbourList::from_chunks(Vec::new()).is_empty());
+    }
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -530,16 +595,16 @@ mod tests {
             let queries: Vec<usize> = (0..n).step_by(3).collect();
             // Half the queries gather past the largest radius (0.12), half only to 1.1 r_i.
             let reach: Vec<f64> = queries.iter().map(|&i| if i % 2 == 0 { 0.125 } else { 1.1 * radii[i] }).collect();
-            let parts: Vec<(Vec<u32>, Vec<u32>)> = queries
+            let parts: Vec<ListChunk> = queries
                 .iter()
                 .zip(&reach)
                 .map(|(&i, &r)| {
                     let mut js = Vec::new();
                     g.for_each_within(&x, &x[i], r, |j, _, _| js.push(j as u32));
-                    (vec![js.len() as u32], js)
+                    ListChunk { start: vec![0, js.len() as u32], j: js }
                 })
                 .collect();
-            let cand = NeighbourList::from_chunks(&parts);
+            let cand = NeighbourList::from_chunks(parts);
             let got = g.mutual_list_from_candidates(&x, &radii, &queries, &cand, &reach);
             let want = g.mutual_list(&x, &radii, &queries);
             for k in 0..queries.len() {

@@ -248,6 +248,141 @@ impl Gas {
     }
 }
 
+/// Reorders `v` so that its new element k is its old element `perm[k]`; an empty (unused)
+/// optional array stays empty. In parallel: one gather into a fresh array.
+pub fn permute_vec<T: Clone + Send + Sync>(v: &mut Vec<T>, perm: &[usize]) {
+    use rayon::prelude::*;
+    if v.is_empty() {
+        return;
+    }
+    assert_eq!(v.len(), perm.len(), "permutation of the wrong length");
+    let old = std::mem::take(v);
+    *v = perm.par_iter().with_min_len(4096).map(|&p| old[p].clone()).collect();
+}
+
+/// Checks that `perm` is a permutation of 0..n (every index exactly once).
+pub fn is_permutation(perm: &[usize], n: usize) -> bool {
+    if perm.len() != n {
+        return false;
+    }
+    let mut seen = vec![false; n];
+    perm.iter().all(|&p| p < n && !std::mem::replace(&mut seen[p], true))
+}
+
+impl TimeState {
+    /// Reorders every array: new particle k is old particle `perm[k]`.
+    pub fn permute(&mut self, perm: &[usize]) {
+        // Exhaustive destructuring: a new field is a compile error here until it is permuted.
+        let TimeState { bin, ti_begin, ti_kick } = self;
+        permute_vec(bin, perm);
+        permute_vec(ti_begin, perm);
+        permute_vec(ti_kick, perm);
+    }
+}
+
+impl MhdFields {
+    /// Reorders every array: new particle k is old particle `perm[k]`. The vector potential's
+    /// `a_vec` (predicted A in [0, N), full A in [N, 2N)) is permuted block by block.
+    pub fn permute(&mut self, perm: &[usize]) {
+        let MhdFields {
+            b_over_rho,
+            b_over_rho_full,
+            db_over_rho_dt,
+            psi_over_ch,
+            psi_over_ch_full,
+            dpsi_over_ch_dt,
+            div_b,
+            curl_b,
+            grad_b,
+            beta_rms,
+            alpha_ar,
+            du_dt_ar,
+            sph_err,
+            sph_grad_err,
+            f_mag,
+            a_vec,
+            b_raw_over_rho,
+        } = self;
+        let n = perm.len();
+        if a_vec.len() == 2 * n && n > 0 {
+            let mut full = a_vec.split_off(n);
+            permute_vec(a_vec, perm);
+            permute_vec(&mut full, perm);
+            a_vec.append(&mut full);
+        } else {
+            permute_vec(a_vec, perm);
+        }
+        permute_vec(b_over_rho, perm);
+        permute_vec(b_over_rho_full, perm);
+        permute_vec(db_over_rho_dt, perm);
+        permute_vec(psi_over_ch, perm);
+        permute_vec(psi_over_ch_full, perm);
+        permute_vec(dpsi_over_ch_dt, perm);
+        permute_vec(div_b, perm);
+        permute_vec(curl_b, perm);
+        permute_vec(grad_b, perm);
+        permute_vec(beta_rms, perm);
+        permute_vec(alpha_ar, perm);
+        permute_vec(du_dt_ar, perm);
+        permute_vec(sph_err, perm);
+        permute_vec(sph_grad_err, perm);
+        permute_vec(f_mag, perm);
+        permute_vec(b_raw_over_rho, perm);
+    }
+}
+
+impl Gas {
+    /// Reorders every per-particle array (hydro, time, MHD and subgrid): new particle k is
+    /// old particle `perm[k]`, which must be a permutation of 0..len (checked). Used to keep
+    /// the store in cell order as particles mix (docs/performance.md, hotspot 4).
+    pub fn permute(&mut self, perm: &[usize]) {
+        assert!(is_permutation(perm, self.len()), "Gas::permute needs a permutation of 0..{}", self.len());
+        let Gas {
+            id,
+            x,
+            v,
+            v_full,
+            a_hydro,
+            a_grav,
+            mass,
+            h,
+            dh_dt,
+            u,
+            u_full,
+            du_dt,
+            rho,
+            pressure,
+            sound_speed,
+            f_gradh,
+            n_ngb,
+            v_sig,
+            div_v,
+            div_v_prev,
+            curl_v,
+            lap_u,
+            alpha_visc,
+            balsara,
+            alpha_diff,
+            alpha_visc_max_ngb,
+            min_ngb_bin,
+            max_ngb_bin,
+            time,
+            mhd,
+            du_dt_cool,
+            metallicity,
+            sfr,
+        } = self;
+        macro_rules! p {
+            ($($f:ident),*) => { $( permute_vec($f, perm); )* };
+        }
+        p!(id, x, v, v_full, a_hydro, a_grav, mass, h, dh_dt, u, u_full, du_dt, rho, pressure, sound_speed, f_gradh, n_ngb, v_sig, div_v, div_v_prev, curl_v, lap_u, alpha_visc, balsara, alpha_diff, alpha_visc_max_ngb, min_ngb_bin, max_ngb_bin, du_dt_cool, metallicity, sfr);
+        time.permute(perm);
+        if let Some(m) = mhd.as_mut() {
+            m.permute(perm);
+        }
+    }
+}
+
 /// Collisionless particles: dark matter (PartType1) and stars (PartType4).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Collisionless {
@@ -349,5 +484,90 @@ mod tests {
             assert_eq!(m.a_vec[i].x, id, "predicted A of slot {i}");
             assert_eq!(m.a_vec[n - 1 + i].x, id + n as f64, "full A of slot {i}");
         }
+    }
+
+    /// Every per-particle array follows the permutation (the hydro, time, MHD, vector
+    /// potential and subgrid ones), and a non-permutation is refused.
+    #[test]
+    fn permute_moves_every_array_with_its_particle() {
+        let n = 7;
+        let mut g = Gas::new(n, true);
+        g.du_dt_cool = vec![0.0; n];
+        g.metallicity = vec![0.0; n];
+        g.sfr = vec![0.0; n];
+        let m = g.mhd.as_mut().unwrap();
+        m.a_vec = vec![Vec3::zeros(); 2 * n];
+        m.b_raw_over_rho = vec![Vec3::zeros(); n];
+        // Value of field number `f` for particle i.
+        let val = |i: usize, f: usize| (100 * i + f) as f64;
+        macro_rules! fill {
+            ($s:expr, $f0:expr; $($f:ident),*) => {{ let mut f = $f0; $( for i in 0..n { set(&mut $s.$f[i], val(i, f)); } f += 1; )* let _ = f; }};
+        }
+        macro_rules! check {
+            ($s:expr, $perm:expr, $f0:expr; $($f:ident),*) => {{ let mut f = $f0; $( for k in 0..n { assert_eq!(get(&$s.$f[k]), val($perm[k], f), concat!("field ", stringify!($f))); } f += 1; )* let _ = f; }};
+        }
+        trait Cell {
+            fn set_to(&mut self, v: f64);
+            fn value(&self) -> f64;
+        }
+        impl Cell for f64 {
+            fn set_to(&mut self, v: f64) { *self = v; }
+            fn value(&self) -> f64 { *self }
+        }
+        impl Cell for u64 {
+            fn set_to(&mut self, v: f64) { *self = v as u64; }
+            fn value(&self) -> f64 { *self as f64 }
+        }
+        impl Cell for u8 {
+            fn set_to(&mut self, v: f64) { *self = (v as u64 % 251) as u8; }
+            fn value(&self) -> f64 { *self as f64 }
+        }
+        impl Cell for Vec3 {
+            fn set_to(&mut self, v: f64) { *self = Vec3::new(v, -v, 0.5 * v); }
+            fn value(&self) -> f64 { self.x }
+        }
+        impl Cell for Mat3 {
+            fn set_to(&mut self, v: f64) { *self = Mat3::identity() * v; }
+            fn value(&self) -> f64 { self[(0, 0)] }
+        }
+        fn set<T: Cell>(c: &mut T, v: f64) { c.set_to(v) }
+        fn get<T: Cell>(c: &T) -> f64 { c.value() }
+        // u8 fields are compared modulo 251.
+        let val8 = |i: usize, f: usize| ((100 * i + f) as u64 % 251) as f64;
+        fill!(g, 0; id, x, v, v_full, a_hydro, a_grav, mass, h, dh_dt, u, u_full, du_dt, rho, pressure, sound_speed, f_gradh, n_ngb, v_sig, div_v, div_v_prev, curl_v, lap_u, alpha_visc, balsara, alpha_diff, alpha_visc_max_ngb, du_dt_cool, metallicity, sfr);
+        fill!(g.time, 40; ti_begin, ti_kick);
+        for i in 0..n {
+            g.time.bin[i] = val8(i, 42) as u8;
+            g.min_ngb_bin[i] = val8(i, 43) as u8;
+            g.max_ngb_bin[i] = val8(i, 44) as u8;
+        }
+        let m = g.mhd.as_mut().unwrap();
+        fill!(m, 50; b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, b_raw_over_rho);
+        for i in 0..n {
+            m.a_vec[i] = Vec3::new(val(i, 70), 0.0, 0.0);
+            m.a_vec[n + i] = Vec3::new(val(i, 71), 0.0, 0.0);
+        }
+        let perm = [3usize, 0, 6, 1, 5, 2, 4];
+        assert!(!is_permutation(&[0, 1, 1, 2, 3, 4, 5], n) && !is_permutation(&[0, 1], n));
+        assert!(std::panic::catch_unwind(|| g.clone().permute(&[0, 0, 1, 2, 3, 4, 5])).is_err());
+        g.permute(&perm);
+        check!(g, perm, 0; id, x, v, v_full, a_hydro, a_grav, mass, h, dh_dt, u, u_full, du_dt, rho, pressure, sound_speed, f_gradh, n_ngb, v_sig, div_v, div_v_prev, curl_v, lap_u, alpha_visc, balsara, alpha_diff, alpha_visc_max_ngb, du_dt_cool, metallicity, sfr);
+        check!(g.time, perm, 40; ti_begin, ti_kick);
+        for k in 0..n {
+            assert_eq!(g.time.bin[k] as f64, val8(perm[k], 42));
+            assert_eq!(g.min_ngb_bin[k] as f64, val8(perm[k], 43));
+            assert_eq!(g.max_ngb_bin[k] as f64, val8(perm[k], 44));
+        }
+        let m = g.mhd.as_ref().unwrap();
+        check!(m, perm, 50; b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, b_raw_over_rho);
+        for k in 0..n {
+            assert_eq!(m.a_vec[k].x, val(perm[k], 70), "predicted A");
+            assert_eq!(m.a_vec[n + k].x, val(perm[k], 71), "full A");
+        }
+        // Optional arrays that are not in use stay empty.
+        let mut plain = Gas::new(n, false);
+        plain.permute(&perm);
+        assert!(plain.du_dt_cool.is_empty() && plain.mhd.is_none());
+        assert_eq!(plain.id, perm.iter().map(|&p| p as u64 + 1).collect::<Vec<_>>());
     }
 }

@@ -27,6 +27,7 @@ use std::time::Instant;
 /// Cell size of the neighbour grid in units of the median kernel support.
 pub const CELL_OVER_SUPPORT: f64 = 0.75;
 
+mod store;
 mod subgrid;
 pub use subgrid::{hashed_uniform, FieldOnStarFormation, SubgridModels, SubgridTotals};
 
@@ -102,6 +103,12 @@ pub struct State {
     /// Counters for diagnostics.
     pub wakeups: u64,
     pub h_failures: u64,
+    /// Gas particle-updates since the store was last put into cell order.
+    #[serde(default)]
+    pub updates_since_sort: u64,
+    /// Re-sorts into cell order so far.
+    #[serde(default)]
+    pub cell_sorts: u64,
     pub name: String,
     pub mu_0: f64,
 }
@@ -191,6 +198,11 @@ pub enum EngineError {
     DtTooSmall { dt: f64, dt_min: f64, id: u64, time: f64, v_sig: f64, h: f64 },
 }
 
+/// Default of `Scheduler:cell_sort_interval`: re-sort the gas into cell order after every
+/// 4 particle-updates per particle (≈ 4 all-active steps). One re-sort costs about as much as
+/// a tenth of an all-active step (every array is gathered once), so this is ≲ 3 % overhead.
+pub const DEFAULT_CELL_SORT_INTERVAL: f64 = 4.0;
+
 /// The engine, monomorphised over the kernel and the MHD scheme.
 pub struct Engine<K: Kernel, M: MhdScheme> {
     pub state: State,
@@ -210,6 +222,14 @@ pub struct Engine<K: Kernel, M: MhdScheme> {
     /// those that can wake someone (the reference behaviour; for the test that the skip
     /// changes nothing). Default false.
     pub limiter_walk_all: bool,
+    /// The cell grid and supports of this step's gradient and force loops, kept for the
+    /// time-step limiter of the same step (positions and h are unchanged until the next
+    /// drift, and the limiter's results do not depend on the order it visits neighbours in).
+    /// Cleared by every drift, re-sort and force computation, and taken by the limiter.
+    step_grid: Option<(CellGrid, Vec<f64>)>,
+    /// Gas particle-updates per particle between re-sorts of the store into cell order
+    /// (`Scheduler:cell_sort_interval`; 0 = never). See [`Engine::sort_by_cell`].
+    pub cell_sort_interval: f64,
     _k: PhantomData<K>,
 }
 
@@ -261,10 +281,12 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             snapshot_count: 0,
             wakeups: 0,
             h_failures: 0,
+            updates_since_sort: 0,
+            cell_sorts: 0,
             name: scene.name,
             mu_0: scene.mu_0,
         };
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), limiter_walk_all: false, _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), limiter_walk_all: false, step_grid: None, cell_sort_interval: DEFAULT_CELL_SORT_INTERVAL, _k: PhantomData }
     }
 
     /// Uses an expanding background (the time-line coordinate becomes ln a: `IntegratorParams`
@@ -304,7 +326,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     /// Resumes from a restart state.
     pub fn from_state(state: State, hydro: HydroParams, integ: IntegratorParams, scheme: M) -> Self {
         let ctx = LoopCtx::static_box(hydro.gamma, state.mu_0, K::GAMMA[2], hydro.visc_beta, integ.cfl);
-        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), limiter_walk_all: false, _k: PhantomData }
+        Self { state, hydro, integ, scheme, ctx, expansion: Box::new(StaticBox), gravity: None, subgrid: None, empty_mhd: MhdFields::default(), timers: PhaseTimers::default(), limiter_walk_all: false, step_grid: None, cell_sort_interval: DEFAULT_CELL_SORT_INTERVAL, _k: PhantomData }
     }
 
     pub fn time(&self) -> f64 {
@@ -319,7 +341,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     fn build_grid(&self) -> (CellGrid, Vec<f64>) {
         let t0 = Instant::now();
         let gas = &self.state.particles.gas;
-        let support: Vec<f64> = gas.h.iter().map(|h| K::GAMMA[2] * h).collect();
+        let support: Vec<f64> = gas.h.par_iter().map(|h| K::GAMMA[2] * h).collect();
         let n = gas.len().max(1) as f64;
         let l = self.state.domain.size;
         let mean_sep = (l[0] * l[1] * l[2] / n).cbrt();
@@ -340,6 +362,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         if ti == self.state.ti_current {
             return;
         }
+        self.step_grid = None;
         let f = self.factors(self.state.ti_current, ti);
         self.state.ti_current = ti;
         self.update_ctx();
@@ -427,6 +450,25 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             self.scheme.kick(m, i, f.therm);
         }
         gas.time.ti_kick[i] = ti;
+    }
+
+    /// [`Self::kick_to`] for every active gas particle (k-th to `target[k]`), the hydro part
+    /// in parallel; with `reset`, the predicted quantities (v, u and the scheme's) are then
+    /// set to the full ones, as at the end of SWIFT's kick.
+    fn kick_gas(&mut self, active: &[usize], to: store::KickTo, reset: bool) {
+        let mhd = self.state.particles.gas.mhd.is_some();
+        let therm = store::kick(self.expansion.as_ref(), &self.state.timeline, &mut self.state.particles.gas, active, to, self.hydro.u_min, reset, &mut self.state.subgrid.e_radiated, mhd);
+        if let Some(m) = self.state.particles.gas.mhd.as_mut() {
+            for (k, &i) in active.iter().enumerate() {
+                // (A particle already at its end tick has therm = 0: no change, as no kick.)
+                if therm[k] != 0.0 {
+                    self.scheme.kick(m, i, therm[k]);
+                }
+                if reset {
+                    self.scheme.reset_predicted(m, i);
+                }
+            }
+        }
     }
 
     /// Kicks collisionless particle i of species `s` up to tick `ti` (gravity only).
@@ -595,6 +637,9 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         self.drift_to(ti_next);
         self.timers.add(Phase::Drift, t0);
         self.reionisation(t_prev);
+        if self.cell_sort_interval > 0.0 && self.state.updates_since_sort as f64 >= self.cell_sort_interval * self.state.particles.gas.len() as f64 {
+            self.sort_by_cell();
+        }
         let active: Vec<usize> = (0..self.state.ti_end.len()).filter(|&i| self.state.ti_end[i] == ti_next).collect();
         let active_dm: Vec<usize> = (0..self.state.ti_end_dm.len()).filter(|&i| self.state.ti_end_dm[i] == ti_next).collect();
         let active_stars: Vec<usize> = (0..self.state.ti_end_stars.len()).filter(|&i| self.state.ti_end_stars[i] == ti_next).collect();
@@ -609,10 +654,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             self.apply_cooling_closing(&active, ti_next);
             self.timers.add(Phase::Cooling, t0);
             let t0 = Instant::now();
-            for &i in &active {
-                self.kick_to(i, ti_next);
-                self.reset_predicted(i);
-            }
+            self.kick_gas(&active, store::KickTo::All(ti_next), true);
             for &i in &active_dm {
                 self.kick_collisionless_to(Species::Dm, i, ti_next);
             }
@@ -634,6 +676,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 self.timers.add(Phase::Subgrid, t0);
             }
             self.state.step += 1;
+            self.state.updates_since_sort += active.len() as u64;
         }
         report.step = self.state.step;
         report.active = active.len() + active_dm.len() + active_stars.len();
@@ -643,6 +686,37 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         report.snapshot_due = self.take_output(false);
         report.finished = ti_next >= ti_max;
         Ok(report)
+    }
+
+    /// Puts the gas store into cell order (the order of the cell grid's particle lists;
+    /// particles of one cell keep their relative order). Particles that mix (turbulence,
+    /// clustering) otherwise scatter each cell's neighbours across memory: the loops were
+    /// measured 2–4× slower in random order than in cell order (docs/performance.md,
+    /// hotspot 4). SWIFT sorts its particles into cells at every rebuild for the same reason.
+    /// Every per-particle array moves with its particle ([`spmhd_core::particles::Gas::permute`]), with the step ends
+    /// and the initial B; IDs are unchanged, so outputs are the same particles in another
+    /// order. Deterministic, and called at the same steps after a restart (the update count
+    /// is part of the restart state), so resumed runs stay bit-identical.
+    pub fn sort_by_cell(&mut self) {
+        self.state.updates_since_sort = 0;
+        if self.state.particles.gas.len() < 2 {
+            return;
+        }
+        let (grid, _) = self.build_grid();
+        let t0 = Instant::now();
+        let perm: Vec<usize> = grid.indices.iter().map(|&i| i as usize).collect();
+        drop(grid);
+        if perm.iter().enumerate().all(|(k, &p)| k == p) {
+            return;
+        }
+        self.step_grid = None;
+        self.state.particles.gas.permute(&perm);
+        spmhd_core::particles::permute_vec(&mut self.state.ti_end, &perm);
+        if let Some(b) = self.state.b_initial.as_mut() {
+            spmhd_core::particles::permute_vec(b, &perm);
+        }
+        self.state.cell_sorts += 1;
+        self.timers.add(Phase::Grid, t0);
     }
 
     fn take_output(&mut self, stats: bool) -> bool {
@@ -656,18 +730,10 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         due
     }
 
-    fn reset_predicted(&mut self, i: usize) {
-        let gas = &mut self.state.particles.gas;
-        gas.v[i] = gas.v_full[i];
-        gas.u[i] = gas.u_full[i];
-        if let Some(m) = gas.mhd.as_mut() {
-            self.scheme.reset_predicted(m, i);
-        }
-    }
-
     /// Density, gradient, switches and force for the `active` particles.
     fn compute_forces(&mut self, active: &[usize], first: bool) -> Result<(), EngineError> {
-        let (grid, _) = self.build_grid();
+        self.step_grid = None;
+        let (mut grid, _) = self.build_grid();
         let hp = self.hydro.clone();
         let t0 = Instant::now();
         // Density.
@@ -676,19 +742,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let gas = &self.state.particles.gas;
             let (out, cand) = density_with_candidates::<K>(&grid, &gas.x, &gas.mass, &gas.h, active, &hp);
             candidates = cand;
-            let eos: Vec<(f64, f64)> = active.par_iter().zip(out.par_iter()).map(|(&i, o)| (hp.pressure(o.rho, gas.u[i]), hp.sound_speed(gas.u[i]))).collect();
-            let gas = &mut self.state.particles.gas;
-            for (k, &i) in active.iter().enumerate() {
-                let o = out[k];
-                gas.h[i] = o.h;
-                gas.rho[i] = o.rho;
-                gas.f_gradh[i] = o.f_gradh;
-                gas.n_ngb[i] = o.n_ngb;
-                if !o.converged {
-                    self.state.h_failures += 1;
-                }
-                (gas.pressure[i], gas.sound_speed[i]) = eos[k];
-            }
+            self.state.h_failures += store::density(&mut self.state.particles.gas, active, &out, &hp);
         }
         if first {
             if let (Some(b), Some(mut m)) = (self.state.b_initial.take(), self.state.particles.gas.mhd.take()) {
@@ -697,7 +751,19 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             }
         }
         self.timers.add(Phase::Density, t0);
-        let (grid, support) = self.build_grid();
+        // The gradient and force loops need the supports of the new h. After the first step
+        // the density grid is kept (same positions; its cells were sized from the drifted h,
+        // which differs from the new h by the step's small change) and only its per-cell radii
+        // are renewed; the first step rebuilds, as its initial h may be far off.
+        let (grid, support) = if first {
+            self.build_grid()
+        } else {
+            let t0 = Instant::now();
+            let support: Vec<f64> = self.state.particles.gas.h.par_iter().map(|h| K::GAMMA[2] * h).collect();
+            grid.set_radii(&support);
+            self.timers.add(Phase::Grid, t0);
+            (grid, support)
+        };
         let t0 = Instant::now();
         // One mutual neighbour list (r < max(H_i, H_j)) for the gradient and force loops, the
         // density loop's final candidates filtered where they reach past every support: the
@@ -723,7 +789,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let per_unit_time = self.expansion.timeline_step(1.0, self.time());
             // The switches of each active particle from its own fields only: evaluated in
             // parallel, stored serially below.
-            let switches_of = |k: usize, i: usize| -> (f64, f64, f64, f64) {
+            let switches_of = |k: usize, i: usize| -> store::GradientStore {
                 let o = &out[k];
                 let gas = &self.state.particles.gas;
                 let dt_alpha = if first { 0.0 } else { (tl.time(self.state.ti_end[i]) - tl.time(gas.time.ti_begin[i])) / per_unit_time };
@@ -743,24 +809,15 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 let balsara = switches::balsara_factor(&hp, o.div_v, o.curl_v, c_p, h_p);
                 let alpha_visc = switches::viscosity_alpha(&hp, gas.alpha_visc[i], o.div_v, div_v_prev, o.curl_v, c_p, v_sig_p, v_sig_cd_p, hsup_p, h_p, dt_alpha);
                 let alpha_diff = switches::diffusion_alpha(&hp, gas.alpha_diff[i], lap_u_p, gas.u[i], v_sig_p, hsup_p, o.alpha_visc_max_ngb, dt_alpha);
-                (div_v_prev, balsara, alpha_visc, alpha_diff)
+                store::GradientStore { div_v_prev, div_v: o.div_v, curl_v: o.curl_v, lap_u: o.lap_u, v_sig: o.v_sig, alpha_visc_max_ngb: o.alpha_visc_max_ngb, balsara, alpha_visc, alpha_diff }
             };
-            let sw: Vec<(f64, f64, f64, f64)> = active.par_iter().enumerate().map(|(k, &i)| switches_of(k, i)).collect();
-            for (k, &i) in active.iter().enumerate() {
-                let o = out[k];
-                let gas = &mut self.state.particles.gas;
-                let (div_v_prev, balsara, alpha_visc, alpha_diff) = sw[k];
-                gas.div_v_prev[i] = div_v_prev;
-                gas.div_v[i] = o.div_v;
-                gas.curl_v[i] = o.curl_v;
-                gas.lap_u[i] = o.lap_u;
-                gas.v_sig[i] = o.v_sig;
-                gas.alpha_visc_max_ngb[i] = o.alpha_visc_max_ngb;
-                gas.balsara[i] = balsara;
-                gas.alpha_visc[i] = alpha_visc;
-                gas.alpha_diff[i] = alpha_diff;
-                if let Some(m) = mhd.as_mut() {
-                    self.scheme.end_gradient(gas, m, i, o.mhd, &self.ctx);
+            let sw: Vec<store::GradientStore> = active.par_iter().enumerate().map(|(k, &i)| switches_of(k, i)).collect();
+            let gas = &mut self.state.particles.gas;
+            store::gradient(gas, active, &sw);
+            // The scheme's per-particle end of the gradient loop reads the fields just stored.
+            if let Some(m) = mhd.as_mut() {
+                for (k, &i) in active.iter().enumerate() {
+                    self.scheme.end_gradient(gas, m, i, out[k].mhd, &self.ctx);
                 }
             }
             self.state.particles.gas.mhd = mhd;
@@ -788,35 +845,28 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
             let mut mhd = self.state.particles.gas.mhd.take();
             let time = self.time();
             let step = self.state.step;
-            for (k, &i) in active.iter().enumerate() {
-                let o = out[k];
-                let gas = &mut self.state.particles.gas;
-                let (mut a, mut du) = (o.a, o.du_dt);
-                if let Some(m) = mhd.as_mut() {
-                    let (am, dum) = self.scheme.end_force(gas, m, i, o.mhd, &self.ctx);
-                    a += am;
-                    du += dum;
-                }
-                gas.a_hydro[i] = a;
-                gas.du_dt[i] = du;
-                gas.dh_dt[i] = o.dh_dt;
-                gas.v_sig[i] = o.v_sig;
-                gas.min_ngb_bin[i] = o.min_ngb_bin;
-                gas.max_ngb_bin[i] = o.max_ngb_bin;
-                let bad = |field: &'static str, value: f64| EngineError::NonFinite { step, time, field, id: gas.id[i], value };
-                if !a.iter().all(|c| c.is_finite()) {
-                    return Err(bad("acceleration", a.norm()));
-                }
-                if !du.is_finite() {
-                    return Err(bad("du/dt", du));
-                }
-                if !(gas.rho[i] > 0.0 && gas.rho[i].is_finite()) {
-                    return Err(bad("density", gas.rho[i]));
-                }
+            let gas = &mut self.state.particles.gas;
+            // The scheme's per-particle end of the force loop (before the hydro fields of the
+            // particle are overwritten, as it always ran).
+            let mag: Vec<(Vec3, f64)> = match mhd.as_mut() {
+                Some(m) => active.iter().enumerate().map(|(k, &i)| self.scheme.end_force(gas, m, i, out[k].mhd, &self.ctx)).collect(),
+                None => Vec::new(),
+            };
+            let res: Vec<store::ForceStore> = out
+                .par_iter()
+                .enumerate()
+                .map(|(k, o)| {
+                    let (a, du_dt) = mag.get(k).map_or((o.a, o.du_dt), |&(am, dum)| (o.a + am, o.du_dt + dum));
+                    store::ForceStore { a, du_dt, dh_dt: o.dh_dt, v_sig: o.v_sig, min_ngb_bin: o.min_ngb_bin, max_ngb_bin: o.max_ngb_bin }
+                })
+                .collect();
+            gas.mhd = mhd;
+            if let Err(e) = store::force(gas, active, &res) {
+                return Err(EngineError::NonFinite { step, time, field: e.field, id: gas.id[e.i], value: e.value });
             }
-            self.state.particles.gas.mhd = mhd;
         }
         self.timers.add(Phase::Force, t0);
+        self.step_grid = Some((grid, support));
         Ok(())
     }
 
@@ -828,15 +878,16 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let time = self.time();
         let delta = self.integ.max_delta_bin;
         let t0 = Instant::now();
-        let mut new_bins = Vec::with_capacity(active.len());
         // Bin 0 is the placeholder of a particle that never had a step: its neighbours' bins
         // say nothing yet, so the first assignment is limited against the *new* bins instead
         // (see `limit_initial_bins`).
         let initial = active.iter().any(|&i| self.state.particles.gas.time.bin[i] == 0);
-        {
+        // Each particle's step from its own fields, in parallel; the first failure in the
+        // order of the active list is reported, as by a serial loop.
+        let mut new_bins: Vec<u8> = {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            for &i in active {
+            let bin_of = |&i: &usize| -> Result<u8, EngineError> {
                 let dt = match self.integ.fixed_dt {
                     Some(dt) => dt,
                     None => {
@@ -858,9 +909,15 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
                 if self.integ.limiter && self.integ.fixed_dt.is_none() && !initial {
                     b = b.min(gas.min_ngb_bin[i].saturating_add(delta)).max(1);
                 }
-                new_bins.push(b.max(1).min(MAX_BIN));
+                Ok(b.max(1).min(MAX_BIN))
+            };
+            // Bin 0 marks a failure (every valid bin is ≥ 1); the first is re-evaluated for its error.
+            let bins: Vec<u8> = active.par_iter().with_min_len(1024).map(|i| bin_of(i).unwrap_or(0)).collect();
+            if let Some(k) = bins.par_iter().position_first(|&b| b == 0) {
+                bin_of(&active[k])?;
             }
-        }
+            bins
+        };
         if initial && self.integ.limiter && self.integ.fixed_dt.is_none() {
             self.limit_initial_bins(active, &mut new_bins);
         }
@@ -886,18 +943,20 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         } else {
             Vec::new()
         };
-        for (k, &i) in active.iter().enumerate() {
-            let b = new_bins[k];
+        {
             let gas = &mut self.state.particles.gas;
-            gas.time.bin[i] = b;
-            gas.time.ti_begin[i] = ti;
-            self.state.ti_end[i] = ti + (1u64 << b);
-            self.kick_to(i, ti + (1u64 << (b - 1)));
+            let set = store::active_set(active, gas);
+            set.scatter(&mut gas.time.bin, |k, _| new_bins[k]);
+            set.scatter(&mut gas.time.ti_begin, |_, _| ti);
+            set.scatter(&mut self.state.ti_end, |k, _| ti + (1u64 << new_bins[k]));
         }
+        // The opening half-kick of the new step.
+        self.kick_gas(active, store::KickTo::HalfStep { ti, bins: &new_bins }, false);
         self.timers.add(Phase::Timestep, t0);
         if limiting && !walkers.is_empty() {
             self.wake_neighbours(&walkers);
         }
+        self.step_grid = None;
         Ok(())
     }
 
@@ -908,7 +967,14 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     fn limit_initial_bins(&self, active: &[usize], new_bins: &mut [u8]) {
         use rayon::prelude::*;
         let delta = self.integ.max_delta_bin;
-        let (grid, support) = self.build_grid();
+        let built;
+        let (grid, support) = match self.step_grid.as_ref() {
+            Some((g, s)) => (g, s),
+            None => {
+                built = self.build_grid();
+                (&built.0, &built.1)
+            }
+        };
         let gas = &self.state.particles.gas;
         let mut bins: Vec<u8> = gas.time.bin.clone();
         for (k, &i) in active.iter().enumerate() {
@@ -946,7 +1012,10 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
     /// ([`Self::cut_step`]).
     fn wake_neighbours(&mut self, active: &[usize]) {
         let delta = self.integ.max_delta_bin;
-        let (grid, support) = self.build_grid();
+        let (grid, support) = match self.step_grid.take() {
+            Some(g) => g,
+            None => self.build_grid(),
+        };
         let t0 = Instant::now();
         let gas = &self.state.particles.gas;
         let ti = self.state.ti_current;

@@ -5,7 +5,7 @@
 use super::HydroParams;
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
-use spmhd_core::neighbours::{CellGrid, NeighbourList, LIST_CHUNK};
+use spmhd_core::neighbours::{CellGrid, ListChunk, NeighbourList, LIST_CHUNK};
 use spmhd_core::particles::Vec3;
 
 /// Result of the density calculation for one particle.
@@ -181,34 +181,28 @@ fn density_impl<K: Kernel, const KEEP: bool>(
             .collect();
         return (out, Candidates::default());
     }
-    // Chunks of consecutive particles, each keeping its final candidate lists.
-    let parts: Vec<(Vec<DensityOut>, Vec<f64>, (Vec<u32>, Vec<u32>))> = active
-        .par_chunks(LIST_CHUNK)
-        .map(|chunk| {
+    // Chunks of consecutive particles, each keeping its final candidate lists; the results
+    // are written in place (no serial concatenation of per-chunk vectors).
+    let mut out: Vec<DensityOut> = (0..active.len()).into_par_iter().map(|_| DensityOut::default()).collect();
+    let mut reach = vec![0.0; active.len()];
+    let lists: Vec<ListChunk> = out
+        .par_chunks_mut(LIST_CHUNK)
+        .zip(reach.par_chunks_mut(LIST_CHUNK))
+        .zip(active.par_chunks(LIST_CHUNK))
+        .map(|((outs, reach), chunk)| {
             let (mut buf, mut js) = (Vec::new(), Vec::new());
-            let mut outs = Vec::with_capacity(chunk.len());
-            let mut reach = Vec::with_capacity(chunk.len());
-            let mut count = Vec::with_capacity(chunk.len());
-            let mut all = Vec::with_capacity(chunk.len() * 72);
-            for &i in chunk {
+            let mut list = ListChunk::with_capacity(chunk.len(), chunk.len() * 112);
+            for (k, &i) in chunk.iter().enumerate() {
                 let (o, r) = one(&mut buf, &mut js, i);
-                outs.push(o);
-                reach.push(r);
-                count.push(js.len() as u32);
-                all.extend_from_slice(&js);
+                outs[k] = o;
+                reach[k] = r;
+                list.j.extend_from_slice(&js);
+                list.end_query();
             }
-            (outs, reach, (count, all))
+            list
         })
         .collect();
-    let mut out = Vec::with_capacity(active.len());
-    let mut reach = Vec::with_capacity(active.len());
-    let mut lists = Vec::with_capacity(parts.len());
-    for (o, r, l) in parts {
-        out.extend_from_slice(&o);
-        reach.extend_from_slice(&r);
-        lists.push(l);
-    }
-    (out, Candidates { list: NeighbourList::from_chunks(&lists), reach })
+    (out, Candidates { list: NeighbourList::from_chunks(lists), reach })
 }
 
 #[cfg(test)]
