@@ -47,6 +47,7 @@ use spmhd_physics::engine::{Engine, IntegratorParams, Phase};
 use spmhd_physics::hydro::density::{density, density_with_candidates, Candidates, DensityOut};
 use spmhd_physics::hydro::force::{force, ForceOut};
 use spmhd_physics::hydro::gradient::{gradient, GradientOut};
+use spmhd_physics::hydro::pair_cache::PairCache;
 use spmhd_physics::hydro::HydroParams;
 use spmhd_physics::ics::{glass_with, GlassOptions, Rng};
 use spmhd_physics::mhd::MhdScheme;
@@ -287,7 +288,8 @@ pub struct Fixture<K: Kernel, M: MhdScheme> {
     pub ngb: NeighbourList,
     /// The density loop's final candidate lists on the converged state (the list's input).
     pub candidates: Candidates,
-    pub c_fast: Vec<f64>,
+    /// Signal speeds and reciprocals of the converged state ([`PairCache`]).
+    pub pair_cache: PairCache,
     pub all: Vec<usize>,
     pub empty_mhd: MhdFields,
 }
@@ -300,7 +302,7 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
         let grid_guess = CellGrid::build(scene.domain, &[], 1.0, 1);
         let mut engine = Engine::<K, M>::new(scene, hp, bench_integrator(), scheme, &[], &[]);
         engine.step()?;
-        let mut f = Self { engine, h_guess, grid_guess, grid: CellGrid::build(Domain::periodic(Vec3::new(1.0, 1.0, 1.0)), &[], 1.0, 1), support: Vec::new(), ngb: NeighbourList::default(), candidates: Candidates::default(), c_fast: Vec::new(), all: Vec::new(), empty_mhd: MhdFields::default() };
+        let mut f = Self { engine, h_guess, grid_guess, grid: CellGrid::build(Domain::periodic(Vec3::new(1.0, 1.0, 1.0)), &[], 1.0, 1), support: Vec::new(), ngb: NeighbourList::default(), candidates: Candidates::default(), pair_cache: PairCache::default(), all: Vec::new(), empty_mhd: MhdFields::default() };
         f.refresh();
         Ok(f)
     }
@@ -311,7 +313,8 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
         let (grid, support) = engine_grid::<K>(self.engine.state.domain, &gas.x, &gas.h);
         self.grid_guess = engine_grid::<K>(self.engine.state.domain, &gas.x, &self.h_guess).0;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-        self.c_fast = (0..gas.len()).map(|i| self.engine.scheme.fast_speed(gas, m, i, &self.engine.ctx)).collect();
+        let c_fast = (0..gas.len()).map(|i| self.engine.scheme.fast_speed(gas, m, i, &self.engine.ctx)).collect();
+        self.pair_cache = PairCache::new::<K>(gas, c_fast);
         self.all = (0..gas.len()).collect();
         self.candidates = density_with_candidates::<K>(&grid, &gas.x, &gas.mass, &gas.h, &self.all, &self.engine.hydro).1;
         self.ngb = grid.mutual_list_from_candidates(&gas.x, &support, &self.all, &self.candidates.list, &self.candidates.reach);
@@ -358,13 +361,13 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
     pub fn gradient(&self) -> Vec<GradientOut<M::Grad>> {
         let gas = &self.engine.state.particles.gas;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-        gradient::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.c_fast, &self.all, &self.engine.scheme, &self.engine.ctx)
+        gradient::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.pair_cache, &self.all, &self.engine.scheme, &self.engine.ctx)
     }
 
     pub fn force(&self) -> Vec<ForceOut<M::Force>> {
         let gas = &self.engine.state.particles.gas;
         let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-        force::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.c_fast, &self.all, &self.engine.scheme, &self.engine.ctx)
+        force::<K, M>(&self.engine.state.domain, &self.ngb, gas, m, &self.pair_cache, &self.all, &self.engine.scheme, &self.engine.ctx)
     }
 
     /// Neighbour counts of the current state (not timed).

@@ -34,6 +34,24 @@ pub trait Kernel: Copy + Clone + Send + Sync + Default + 'static {
         (c * Self::w(q), c * hinv * Self::dw(q))
     }
 
+    /// [`Kernel::eval3`] from the reciprocal support 1/H = 1/(γ_K h) instead of h: the pair
+    /// loops precompute 1/H once per particle, so no division is left per pair.
+    #[inline(always)]
+    fn eval3_inv(r: f64, inv_support: f64) -> (f64, f64) {
+        let q = r * inv_support;
+        if q >= 1.0 {
+            return (0.0, 0.0);
+        }
+        let c = Self::NORM[2] * inv_support * inv_support * inv_support;
+        (c * Self::w(q), c * inv_support * Self::dw(q))
+    }
+
+    /// 1/H = 1/(γ_K h) in 3-D, the argument of [`Kernel::eval3_inv`].
+    #[inline(always)]
+    fn inv_support3(h: f64) -> f64 {
+        1.0 / (Self::GAMMA[2] * h)
+    }
+
     /// Kernel value and derivative in `dim` dimensions.
     #[inline]
     fn eval(r: f64, h: f64, dim: usize) -> (f64, f64) {
@@ -334,6 +352,19 @@ mod tests {
             assert!((fd - K::dw(q)).abs() < 1e-6 * (1.0 + fd.abs()), "{} dw at q={q}: {fd} vs {}", K::NAME, K::dw(q));
         }
         assert!(K::w(1.0).abs() < 1e-14 && K::dw(1.0).abs() < 1e-14);
+        // The reciprocal-support form agrees with eval3 to round-off (it multiplies where
+        // eval3 divides: a few ulp), and is zero from the support on.
+        for i in 0..=240 {
+            let h = 0.37;
+            let r = i as f64 / 200.0 * K::GAMMA[2] * h;
+            let (w, dw) = K::eval3(r, h);
+            let (wi, dwi) = K::eval3_inv(r, K::inv_support3(h));
+            let scale = K::eval3(0.0, h).0;
+            assert!((w - wi).abs() <= 1e-14 * scale && (dw - dwi).abs() <= 1e-14 * scale / h, "{} eval3_inv at r = {r}", K::NAME);
+            if i > 200 {
+                assert_eq!((wi, dwi), (0.0, 0.0));
+            }
+        }
     }
 
     #[test]

@@ -19,6 +19,11 @@ pub struct PairTerms {
     pub m_j: f64,
     pub rho_i: f64,
     pub rho_j: f64,
+    /// 1/ρ_i and 1/ρ_j: the pair functions multiply by these instead of dividing by ρ (a
+    /// division costs several multiplications' throughput, and the loops hoist or
+    /// precompute the reciprocals once per particle; docs/performance.md, session 14).
+    pub inv_rho_i: f64,
+    pub inv_rho_j: f64,
     /// f_ij W'(r, h_i)/r, the grad-h corrected kernel derivative of i over r.
     pub fwi_r: f64,
     /// f_ji W'(r, h_j)/r.
@@ -29,11 +34,11 @@ impl PairTerms {
     /// g_i = f_ij W'_i/(ρ_i² r).
     #[inline(always)]
     pub fn g_i(&self) -> f64 {
-        self.fwi_r / (self.rho_i * self.rho_i)
+        self.fwi_r * (self.inv_rho_i * self.inv_rho_i)
     }
     #[inline(always)]
     pub fn g_j(&self) -> f64 {
-        self.fwj_r / (self.rho_j * self.rho_j)
+        self.fwj_r * (self.inv_rho_j * self.inv_rho_j)
     }
 }
 

@@ -12,7 +12,7 @@
 //! step starts here.
 
 use crate::expansion::{Expansion, Factors, StaticBox};
-use crate::hydro::{density::{density_with_candidates, Candidates}, force::force, gradient::gradient, smooth::smooth, switches, HydroParams};
+use crate::hydro::{density::{density_with_candidates, Candidates}, force::force, gradient::gradient, pair_cache::PairCache, smooth::smooth, switches, HydroParams};
 use crate::mhd::{LoopCtx, MhdScheme};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -768,17 +768,19 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let ngb = grid.mutual_list_from_candidates(&self.state.particles.gas.x, &support, active, &candidates.list, &candidates.reach);
         drop(candidates);
         let domain = self.state.domain;
-        // Signal speeds (c_ms with MHD) of every particle.
-        let c_fast: Vec<f64> = {
+        // Signal speeds (c_ms with MHD) and the reciprocals of every particle: ρ, h, f and P
+        // are fixed from here to the end of the force loop.
+        let pair_cache = {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            (0..gas.len()).into_par_iter().map(|i| self.scheme.fast_speed(gas, m, i, &self.ctx)).collect()
+            let c_fast: Vec<f64> = (0..gas.len()).into_par_iter().map(|i| self.scheme.fast_speed(gas, m, i, &self.ctx)).collect();
+            PairCache::new::<K>(gas, c_fast)
         };
         // Gradient.
         {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            let out = gradient::<K, M>(&domain, &ngb, gas, m, &c_fast, active, &self.scheme, &self.ctx);
+            let out = gradient::<K, M>(&domain, &ngb, gas, m, &pair_cache, active, &self.scheme, &self.ctx);
             let mut mhd = self.state.particles.gas.mhd.take();
             let tl = self.state.timeline;
             // Time-line length per unit physical time (1, or H with ln a): the switches evolve
@@ -838,7 +840,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
-            let out = force::<K, M>(&domain, &ngb, gas, m, &c_fast, active, &self.scheme, &self.ctx);
+            let out = force::<K, M>(&domain, &ngb, gas, m, &pair_cache, active, &self.scheme, &self.ctx);
             let mut mhd = self.state.particles.gas.mhd.take();
             let time = self.time();
             let step = self.state.step;

@@ -119,6 +119,8 @@ fn density_impl<K: Kernel, const KEEP: bool>(
         let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
         let mut out = DensityOut::default();
         let mut converged = false;
+        // The sums at the accepted h, when the iteration ends on the tolerance test.
+        let mut at_h = None;
         let mut it = 0;
         while it < p.max_iterations {
             it += 1;
@@ -126,7 +128,7 @@ fn density_impl<K: Kernel, const KEEP: bool>(
                 reach = GATHER_REACH * K::GAMMA[2] * h;
                 gather(buf, js, reach);
             }
-            let (n, dn, _, _, _) = sums::<K>(buf, h);
+            let (n, dn, rho_h, drho_h, cnt_h) = sums::<K>(buf, h);
             let h3 = h * h * h;
             let f = h3 * n - eta3;
             let df = 3.0 * h * h * n + h3 * dn;
@@ -153,17 +155,28 @@ fn density_impl<K: Kernel, const KEEP: bool>(
                 break;
             }
             let rel = ((h_new - h) / h).abs();
-            h = h_new;
             if rel < p.h_tolerance {
+                // Newton's next step is within the tolerance: accept the h just summed, with its
+                // sums, as SWIFT's ghost does (it keeps h_old and its density), instead of
+                // moving to h_new and summing once more. In a steady run most particles stop
+                // here on the first pass, so the density loop walks its candidates once.
+                at_h = Some((n, rho_h, drho_h, cnt_h));
                 converged = true;
                 break;
             }
+            h = h_new;
         }
-        if K::GAMMA[2] * h > reach {
-            reach = GATHER_REACH * K::GAMMA[2] * h;
-            gather(buf, js, reach);
-        }
-        let (n, _, rho, drho, cnt) = sums::<K>(buf, h);
+        let (n, rho, drho, cnt) = match at_h {
+            Some(s) => s,
+            None => {
+                if K::GAMMA[2] * h > reach {
+                    reach = GATHER_REACH * K::GAMMA[2] * h;
+                    gather(buf, js, reach);
+                }
+                let (n, _, rho, drho, cnt) = sums::<K>(buf, h);
+                (n, rho, drho, cnt)
+            }
+        };
         let omega = 1.0 + h / (3.0 * rho) * drho;
         out.h = h;
         out.rho = rho;
@@ -264,5 +277,50 @@ mod tests {
         check::<CubicSpline>(1.2348, 1e-2);
         check::<WendlandC2>(1.2348, 2.5e-2);
         check::<QuinticSpline>(1.2, 1e-2);
+    }
+
+    /// A guess that already solves h³n = η³ within `SPH:h_tolerance` is kept, with the sums at
+    /// it: one pass over the candidates (SWIFT's ghost keeps h_old and its density), and ρ, f
+    /// and the neighbour count are those of a direct sum at that h.
+    #[test]
+    fn converged_guess_is_accepted_after_one_pass() {
+        let n = 10;
+        let dx = 1.0 / n as f64;
+        // A perturbed lattice, so that ρ depends on h at each particle.
+        let x: Vec<Vec3> = lattice(n)
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let s = k as f64;
+                p + Vec3::new((1.3 * s).sin(), (2.1 * s).cos(), (0.7 * s).sin()) * (0.2 * dx)
+            })
+            .collect();
+        let m = vec![1.0 / x.len() as f64; x.len()];
+        let d = Domain::periodic(Vec3::new(1.0, 1.0, 1.0));
+        let grid = CellGrid::build(d, &x, 0.1, 64);
+        let act: Vec<usize> = (0..x.len()).collect();
+        let p = params(1.2348);
+        let first = density::<CubicSpline>(&grid, &x, &m, &vec![0.5 * dx; x.len()], &act, &p);
+        assert!(first.iter().all(|o| o.converged && o.iterations > 1), "the cold start must iterate");
+        let h1: Vec<f64> = first.iter().map(|o| o.h).collect();
+        let second = density::<CubicSpline>(&grid, &x, &m, &h1, &act, &p);
+        for (i, o) in second.iter().enumerate() {
+            assert!(o.converged);
+            assert_eq!(o.iterations, 1, "particle {i} re-iterated from its own converged h");
+            assert_eq!(o.h, h1[i], "particle {i}: the accepted h moved");
+            // Direct sum at that h, in another order: equal to round-off.
+            let (mut rho, mut cnt) = (0.0, 0u32);
+            for j in 0..x.len() {
+                let r = d.separation(&x[i], &x[j]).norm();
+                let (w, _) = CubicSpline::eval3(r, o.h);
+                if w > 0.0 {
+                    rho += m[j] * w;
+                    cnt += 1;
+                }
+            }
+            assert!((o.rho - rho).abs() < 1e-13 * rho, "particle {i}: rho {} vs direct {rho}", o.rho);
+            assert_eq!(o.neighbours, cnt);
+            assert!(o.f_gradh > 0.5 && o.f_gradh < 1.5);
+        }
     }
 }

@@ -6,7 +6,8 @@
 //! pair term is written so that the contribution of (i, j) is the exact negative of that of
 //! (j, i), so momentum is conserved to round-off when all particles are active.
 
-use super::gradient::signal_velocity;
+use super::gradient::signal_velocity_mu;
+use super::pair_cache::PairCache;
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
@@ -31,7 +32,7 @@ pub fn force<K: Kernel, M: MhdScheme>(
     ngb: &NeighbourList,
     gas: &Gas,
     mhd_fields: &MhdFields,
-    c_fast: &[f64],
+    pc: &PairCache,
     active: &[usize],
     scheme: &M,
     ctx: &LoopCtx,
@@ -40,23 +41,23 @@ pub fn force<K: Kernel, M: MhdScheme>(
         .par_iter()
         .enumerate()
         .map(|(k, &i)| {
+            let c_fast = &pc.c_fast[..];
             let xi = gas.x[i];
-            let hi = gas.h[i];
+            let inv_hi = pc.inv_support[i];
             let (rho_i, p_i, f_i, u_i, vi) = (gas.rho[i], gas.pressure[i], gas.f_gradh[i], gas.u[i], gas.v[i]);
-            let pr_i = f_i * p_i / (rho_i * rho_i);
+            let (inv_rho_i, pr_i) = (pc.inv_rho[i], pc.pr[i]);
             let mut out = ForceOut::<M::Force> { v_sig: gas.v_sig[i], min_ngb_bin: gas.time.bin[i], max_ngb_bin: gas.time.bin[i], ..Default::default() };
             for &j in ngb.of(k) {
                 let j = j as usize;
                 let dx = domain.separation(&xi, &gas.x[j]);
                 let r2 = dx.norm_squared();
-                let hj = gas.h[j];
                 let r = r2.sqrt();
                 let rinv = 1.0 / r;
-                let (_, dw_i) = K::eval3(r, hi);
-                let (_, dw_j) = K::eval3(r, hj);
+                let (w_i, dw_i) = K::eval3_inv(r, inv_hi);
+                let (_, dw_j) = K::eval3_inv(r, pc.inv_support[j]);
                 let mj = gas.mass[j];
                 let (rho_j, p_j, f_j) = (gas.rho[j], gas.pressure[j], gas.f_gradh[j]);
-                let pr_j = f_j * p_j / (rho_j * rho_j);
+                let (inv_rho_j, pr_j) = (pc.inv_rho[j], pc.pr[j]);
                 let dv = vi - gas.v[j];
                 let dvdr = dv.dot(&dx);
                 // Pressure: a_i = −Σ m_j [f_i P_i/ρ_i² ∇W_i + f_j P_j/ρ_j² ∇W_j].
@@ -67,12 +68,13 @@ pub fn force<K: Kernel, M: MhdScheme>(
                 // Balsara limiters B, convolved with the mean kernel gradient.
                 let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r2;
                 let mu = ctx.a_factor_mu * dvdr_h.min(0.0) * rinv;
-                let v_sig = signal_velocity(c_fast[i], c_fast[j], dvdr, r, ctx);
+                let v_sig = signal_velocity_mu(c_fast[i], c_fast[j], mu, ctx);
                 out.v_sig = out.v_sig.max(v_sig);
                 out.min_ngb_bin = out.min_ngb_bin.min(gas.time.bin[j]);
                 out.max_ngb_bin = out.max_ngb_bin.max(gas.time.bin[j]);
                 let rho_ij = rho_i + rho_j;
-                let visc = -0.25 * (gas.alpha_visc[i] + gas.alpha_visc[j]) * (gas.balsara[i] + gas.balsara[j]) * v_sig * mu / rho_ij;
+                let inv_rho_ij = 1.0 / rho_ij;
+                let visc = -0.25 * (gas.alpha_visc[i] + gas.alpha_visc[j]) * (gas.balsara[i] + gas.balsara[j]) * v_sig * mu * inv_rho_ij;
                 let visc_term = visc * 0.5 * (fwi_r + fwj_r);
                 out.a -= mj * (acc_p + visc_term) * dx;
                 // du/dt: P dV work of i plus half the viscous heating of the pair.
@@ -90,19 +92,18 @@ pub fn force<K: Kernel, M: MhdScheme>(
                     // velocity — and du_i/dt = Σ m_j v_D (u_i − u_j)(f_i W'_i/ρ_i + f_j W'_j/ρ_j)
                     // with the kernel derivative W' = ∂W/∂r itself (not W'/r: that would make
                     // the term dimensionally wrong and h/r times too strong for close pairs).
-                    let v_diff = alpha_d * 0.5 * ((2.0 * (p_i - p_j).abs() / rho_ij).sqrt() + (ctx.a_factor_mu * dvdr_h * rinv).abs());
-                    out.du_dt += mj * v_diff * (u_i - gas.u[j]) * (f_i * dw_i / rho_i + f_j * dw_j / rho_j);
+                    let v_diff = alpha_d * 0.5 * ((2.0 * (p_i - p_j).abs() * inv_rho_ij).sqrt() + (ctx.a_factor_mu * dvdr_h * rinv).abs());
+                    out.du_dt += mj * v_diff * (u_i - gas.u[j]) * (f_i * dw_i * inv_rho_i + f_j * dw_j * inv_rho_j);
                 }
                 // dh/dt = −(h_i/3) Σ (m_j/ρ_j) v_ij·∇_i W_ij.
-                out.dh_dt -= mj / rho_j * dvdr * dw_i * rinv;
+                out.dh_dt -= mj * inv_rho_j * dvdr * dw_i * rinv;
                 if M::ACTIVE {
-                    let (w_i, _) = K::eval3(r, hi);
-                    let terms = PairTerms { dx, r, m_i: gas.mass[i], m_j: mj, rho_i, rho_j, fwi_r, fwj_r };
+                    let terms = PairTerms { dx, r, m_i: gas.mass[i], m_j: mj, rho_i, rho_j, inv_rho_i, inv_rho_j, fwi_r, fwj_r };
                     let pair = MhdPair { i, j, terms, dv, w_i };
                     scheme.force_pair(gas, mhd_fields, &pair, ctx, &mut out.mhd);
                 }
             }
-            out.dh_dt *= hi / 3.0;
+            out.dh_dt *= gas.h[i] / 3.0;
             out
         })
         .collect()

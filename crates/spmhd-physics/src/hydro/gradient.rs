@@ -2,6 +2,7 @@
 //! signal velocity, and the neighbour extremes the switches and the time-step limiter need
 //! (SPHENIX, `swift-mhd-notes.md` §2.2). MHD gradient terms are accumulated alongside.
 
+use super::pair_cache::PairCache;
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
 use rayon::prelude::*;
 use spmhd_core::kernel::Kernel;
@@ -27,8 +28,14 @@ pub struct GradientOut<G> {
 /// Hubble flow, SWIFT `signal_velocity.h`).
 #[inline(always)]
 pub fn approach_mu(dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
+    if r > 0.0 { approach_mu_rinv(dvdr, r, 1.0 / r, ctx) } else { 0.0 }
+}
+
+/// [`approach_mu`] with 1/r already known (r > 0): no division.
+#[inline(always)]
+pub fn approach_mu_rinv(dvdr: f64, r: f64, rinv: f64, ctx: &LoopCtx) -> f64 {
     let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r * r;
-    if r > 0.0 { ctx.a_factor_mu * dvdr_h.min(0.0) / r } else { 0.0 }
+    ctx.a_factor_mu * dvdr_h.min(0.0) * rinv
 }
 
 /// Signal velocity v_sig,ij = c_i + c_j − β μ_ij with μ_ij from [`approach_mu`]
@@ -52,55 +59,57 @@ pub fn signal_velocity_cd(ci: f64, cj: f64, mu: f64) -> f64 {
 }
 
 /// Runs the gradient loop for the active particles over their mutual neighbours `ngb` (one
-/// list per active particle, in `active`'s order). `c_fast[i]` is c_s (or c_ms with MHD).
+/// list per active particle, in `active`'s order). `pc` holds the per-particle signal speeds
+/// (c_s, or c_ms with MHD) and reciprocals ([`PairCache`]).
 #[allow(clippy::too_many_arguments)]
 pub fn gradient<K: Kernel, M: MhdScheme>(
     domain: &Domain,
     ngb: &NeighbourList,
     gas: &Gas,
     mhd_fields: &MhdFields,
-    c_fast: &[f64],
+    pc: &PairCache,
     active: &[usize],
     scheme: &M,
     ctx: &LoopCtx,
 ) -> Vec<GradientOut<M::Grad>> {
-    let gk = K::GAMMA[2];
+    let c_fast = &pc.c_fast[..];
     active
         .par_iter()
         .enumerate()
         .map(|(k, &i)| {
             let xi = gas.x[i];
-            let hi = gas.h[i];
-            let big_hi = gk * hi;
+            let inv_hi = pc.inv_support[i];
             let (rho_i, u_i, vi) = (gas.rho[i], gas.u[i], gas.v[i]);
+            let inv_rho_i = pc.inv_rho[i];
             let mut out = GradientOut::<M::Grad> { v_sig: 2.0 * c_fast[i], v_sig_cd: c_fast[i], min_ngb_bin: gas.time.bin[i], ..Default::default() };
             let mut curl = Vec3::zeros();
             for &j in ngb.of(k) {
                 let j = j as usize;
                 let dx = domain.separation(&xi, &gas.x[j]);
                 let r2 = dx.norm_squared();
-                let hj = gas.h[j];
                 let r = r2.sqrt();
+                let rinv = 1.0 / r;
                 let dv = vi - gas.v[j];
                 let dvdr = dv.dot(&dx);
-                let mu = approach_mu(dvdr, r, ctx);
+                let mu = approach_mu_rinv(dvdr, r, rinv, ctx);
                 out.v_sig = out.v_sig.max(signal_velocity_mu(c_fast[i], c_fast[j], mu, ctx));
                 out.v_sig_cd = out.v_sig_cd.max(signal_velocity_cd(c_fast[i], c_fast[j], mu));
                 out.alpha_visc_max_ngb = out.alpha_visc_max_ngb.max(gas.alpha_visc[j]);
                 out.min_ngb_bin = out.min_ngb_bin.min(gas.time.bin[j]);
-                if r2 < big_hi * big_hi {
-                    let (w_i, dw_i) = K::eval3(r, hi);
+                if r * inv_hi < 1.0 {
+                    let (w_i, dw_i) = K::eval3_inv(r, inv_hi);
                     let mj = gas.mass[j];
-                    let dw_r = dw_i / r;
+                    let inv_rho_j = pc.inv_rho[j];
+                    let dw_r = dw_i * rinv;
                     // ∇·v_i = −(1/ρ_i) Σ m_j v_ij·∇_i W_ij ; ∇×v_i = (1/ρ_i) Σ m_j v_ij × ∇_i W_ij
                     out.div_v -= mj * dvdr * dw_r;
                     curl += mj * dv.cross(&dx) * dw_r;
                     // SPHENIX's ∇²u estimator (Borrow et al. 2022 eq. 25; Brookshaw 1985
                     // without its factor 2, which SPHENIX absorbs into β_D):
                     // Σ (m_j/ρ_j)(u_i − u_j) W'_i/r.
-                    out.lap_u += mj / gas.rho[j] * (u_i - gas.u[j]) * dw_r;
+                    out.lap_u += mj * inv_rho_j * (u_i - gas.u[j]) * dw_r;
                     if M::ACTIVE {
-                        let (_, dw_j) = K::eval3(r, hj);
+                        let (_, dw_j) = K::eval3_inv(r, pc.inv_support[j]);
                         let terms = PairTerms {
                             dx,
                             r,
@@ -108,17 +117,18 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
                             m_j: mj,
                             rho_i,
                             rho_j: gas.rho[j],
+                            inv_rho_i,
+                            inv_rho_j,
                             fwi_r: gas.f_gradh[i] * dw_r,
-                            fwj_r: gas.f_gradh[j] * dw_j / r,
+                            fwj_r: gas.f_gradh[j] * dw_j * rinv,
                         };
                         let pair = MhdPair { i, j, terms, dv, w_i };
                         scheme.gradient_pair(gas, mhd_fields, &pair, ctx, &mut out.mhd);
                     }
                 }
             }
-            let rinv = 1.0 / rho_i;
-            out.div_v *= rinv;
-            out.curl_v = curl.norm() * rinv;
+            out.div_v *= inv_rho_i;
+            out.curl_v = curl.norm() * inv_rho_i;
             // Hubble flow enters the physical divergence (SWIFT adds 3H).
             out.div_v = out.div_v / (ctx.a * ctx.a) + 3.0 * ctx.hubble;
             out.curl_v /= ctx.a * ctx.a;

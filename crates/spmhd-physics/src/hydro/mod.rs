@@ -5,6 +5,7 @@
 pub mod density;
 pub mod force;
 pub mod gradient;
+pub mod pair_cache;
 pub mod smooth;
 pub mod switches;
 

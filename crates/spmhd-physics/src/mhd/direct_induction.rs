@@ -89,7 +89,7 @@ impl Default for MhdParams {
 /// (∇F)_i[k][l] = ∂_l F_k.
 #[inline(always)]
 pub fn curl_grad_pair(t: &PairTerms, df: &Vec3) -> (Vec3, Mat3) {
-    let w = t.m_j * t.fwi_r / t.rho_i;
+    let w = t.m_j * t.fwi_r * t.inv_rho_i;
     (df.cross(&t.dx) * w, -(df * t.dx.transpose()) * w)
 }
 
@@ -101,7 +101,7 @@ pub fn maxwell_stress_pair(t: &PairTerms, b_i: &Vec3, b_j: &Vec3, mu_0: f64) -> 
     let bdi = b_i.dot(&t.dx);
     let bdj = b_j.dot(&t.dx);
     let iso = 0.5 * (b_i.norm_squared() * gi + b_j.norm_squared() * gj);
-    -(t.dx * iso - b_i * (gi * bdi) - b_j * (gj * bdj)) * (t.m_j / mu_0)
+    -(t.dx * iso - b_i * (gi * bdi) - b_j * (gj * bdj)) * (t.m_j * (1.0 / mu_0))
 }
 
 /// Total magnetic acceleration of i: the Maxwell stress sum plus the Børve tensile correction
@@ -139,7 +139,7 @@ impl NgbStats {
         let beta_j = plasma_beta(gas.pressure[p.j], b_j.norm_squared(), ctx.mu_0);
         self.beta2 += beta_j * beta_j;
         self.n_ngb += 1.0;
-        let v_j = t.m_j / t.rho_j;
+        let v_j = t.m_j * t.inv_rho_j;
         self.one += v_j * p.w_i;
         self.grad_one += t.dx * (v_j * t.fwi_r);
     }
@@ -306,7 +306,7 @@ where
         let mut k = 0.0;
         if R::ARTIFICIAL {
             let ka = R::pair_coefficient(&self.params, m, p, &b_i, &b_j, ctx);
-            acc.du_artificial -= 0.5 * t.m_j * ka * db.norm_squared() / mu0;
+            acc.du_artificial -= 0.5 * t.m_j * ka * db.norm_squared() * (1.0 / mu0);
             k += ka;
         }
         if self.params.resistive_eta > 0.0 {

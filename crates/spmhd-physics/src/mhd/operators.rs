@@ -65,7 +65,7 @@ impl DivergenceOperator for AntiSymmetric {
     /// −(m_j/ρ_i) f_i W'_i/r (B_i − B_j)·x_ij (thesis eq. 2.18).
     #[inline(always)]
     fn div_b(p: &PairTerms, b_i: &Vec3, b_j: &Vec3) -> f64 {
-        -p.m_j * p.fwi_r / p.rho_i * (b_i - b_j).dot(&p.dx)
+        -p.m_j * p.fwi_r * p.inv_rho_i * (b_i - b_j).dot(&p.dx)
     }
     /// m_j (g_i ψ_i + g_j ψ_j) x_ij: the symmetric gradient, conjugate of eq. 2.18.
     #[inline(always)]

@@ -94,8 +94,9 @@ impl ResistivityForm for Price2018 {
     #[inline(always)]
     fn pair_coefficient(prm: &MhdParams, _: &MhdFields, p: &MhdPair, _: &Vec3, _: &Vec3, _: &LoopCtx) -> f64 {
         let t = &p.terms;
-        let v_sig_b = p.dv.cross(&t.dx).norm() / t.r;
-        0.5 * prm.artificial_diffusion * v_sig_b * t.r * (t.g_i() + t.g_j())
+        // v_sig^B r = |v_ij × r̂_ij| r = |v_ij × x_ij| (no division).
+        let v_sig_b_r = p.dv.cross(&t.dx).norm();
+        0.5 * prm.artificial_diffusion * v_sig_b_r * (t.g_i() + t.g_j())
     }
 }
 
@@ -111,23 +112,25 @@ impl ResistivityForm for Hopkins2016 {
     fn pair_coefficient(_: &MhdParams, m: &MhdFields, p: &MhdPair, b_i: &Vec3, b_j: &Vec3, ctx: &LoopCtx) -> f64 {
         let t = &p.terms;
         let alpha = 0.5 * (m.alpha_ar[p.i] + m.alpha_ar[p.j]);
-        let v_a = 0.5 * (b_i.norm() / (ctx.mu_0 * t.rho_i).sqrt() + b_j.norm() / (ctx.mu_0 * t.rho_j).sqrt());
-        let rho = 0.5 * (t.rho_i + t.rho_j);
+        // v_A = sqrt(B²/(μ0 ρ)) and 1/ρ̄² = (2/(ρ_i + ρ_j))²: two roots and one division.
+        let inv_mu_0 = 1.0 / ctx.mu_0;
+        let v_a = 0.5 * ((b_i.norm_squared() * t.inv_rho_i * inv_mu_0).sqrt() + (b_j.norm_squared() * t.inv_rho_j * inv_mu_0).sqrt());
+        let inv_rho_mean = 2.0 / (t.rho_i + t.rho_j);
         let f = 0.5 * (t.fwi_r + t.fwj_r) * t.r;
-        ctx.a * ctx.a_factor_sound_speed * alpha * v_a * f / (rho * rho)
+        ctx.a * ctx.a_factor_sound_speed * alpha * v_a * f * (inv_rho_mean * inv_rho_mean)
     }
 }
 
 /// Physical-resistivity pair coefficient η (f_iW'_i + f_jW'_j)/(r ρ_i ρ_j) (notes §1.4 item 5).
 #[inline(always)]
 pub fn physical_coefficient(eta: f64, t: &PairTerms) -> f64 {
-    eta * (t.fwi_r + t.fwj_r) / (t.rho_i * t.rho_j)
+    eta * (t.fwi_r + t.fwj_r) * (t.inv_rho_i * t.inv_rho_j)
 }
 
 /// The contribution of one pair with coefficient K: (Δd(B/ρ)_i/dt, Δdu_i/dt).
 #[inline(always)]
 pub fn resistive_pair(k: f64, m_j: f64, db: &Vec3, mu_0: f64) -> (Vec3, f64) {
-    (db * (m_j * k), -0.5 * m_j * k * db.norm_squared() / mu_0)
+    (db * (m_j * k), -0.5 * m_j * k * db.norm_squared() * (1.0 / mu_0))
 }
 
 #[cfg(feature = "mhd-direct-induction")]

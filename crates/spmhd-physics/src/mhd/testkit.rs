@@ -37,6 +37,8 @@ pub fn make_pair<K: Kernel>(gas: &Gas, i: usize, j: usize, dx: Vec3) -> MhdPair 
         m_j: gas.mass[j],
         rho_i: gas.rho[i],
         rho_j: gas.rho[j],
+        inv_rho_i: 1.0 / gas.rho[i],
+        inv_rho_j: 1.0 / gas.rho[j],
         fwi_r: gas.f_gradh[i] * dwi / r,
         fwj_r: gas.f_gradh[j] * dwj / r,
     };
