@@ -24,14 +24,7 @@ pub trait Kernel: Copy + Clone + Send + Sync + Default + 'static {
     /// 3-D kernel value and radial derivative: `(W, dW/dr)` at distance `r` for smoothing length `h`.
     #[inline(always)]
     fn eval3(r: f64, h: f64) -> (f64, f64) {
-        let hh = Self::GAMMA[2] * h;
-        let hinv = 1.0 / hh;
-        let q = r * hinv;
-        if q >= 1.0 {
-            return (0.0, 0.0);
-        }
-        let c = Self::NORM[2] * hinv * hinv * hinv;
-        (c * Self::w(q), c * hinv * Self::dw(q))
+        Self::eval3_inv(r, Self::inv_support3(h))
     }
 
     /// [`Kernel::eval3`] from the reciprocal support 1/H = 1/(γ_K h) instead of h: the pair
@@ -352,17 +345,24 @@ mod tests {
             assert!((fd - K::dw(q)).abs() < 1e-6 * (1.0 + fd.abs()), "{} dw at q={q}: {fd} vs {}", K::NAME, K::dw(q));
         }
         assert!(K::w(1.0).abs() < 1e-14 && K::dw(1.0).abs() < 1e-14);
-        // The reciprocal-support form agrees with eval3 to round-off (it multiplies where
-        // eval3 divides: a few ulp), and is zero from the support on.
+        // eval3 (through the reciprocal support 1/H) against the definition W = C/H³ w(r/H),
+        // dW/dr = C/H⁴ w'(r/H) written with divisions: equal to a few ulp, and zero from the
+        // support on.
+        let h = 0.37;
+        let hh = K::GAMMA[2] * h;
+        // Round-off scales: the largest |w| and |dw| on [0, 1] (the polynomials cancel terms of
+        // up to 10× their value, so a few ulp of those).
+        let w_max = (0..=200).map(|i| K::w(i as f64 / 200.0).abs()).fold(0.0, f64::max);
+        let dw_max = (0..=200).map(|i| K::dw(i as f64 / 200.0).abs()).fold(0.0, f64::max);
         for i in 0..=240 {
-            let h = 0.37;
-            let r = i as f64 / 200.0 * K::GAMMA[2] * h;
+            let r = i as f64 / 200.0 * hh;
             let (w, dw) = K::eval3(r, h);
-            let (wi, dwi) = K::eval3_inv(r, K::inv_support3(h));
-            let scale = K::eval3(0.0, h).0;
-            assert!((w - wi).abs() <= 1e-14 * scale && (dw - dwi).abs() <= 1e-14 * scale / h, "{} eval3_inv at r = {r}", K::NAME);
+            let q = r / hh;
+            let (w_def, dw_def) = if q < 1.0 { (K::NORM[2] / (hh * hh * hh) * K::w(q), K::NORM[2] / (hh * hh * hh * hh) * K::dw(q)) } else { (0.0, 0.0) };
+            let scale = K::NORM[2] / (hh * hh * hh);
+            assert!((w - w_def).abs() <= 1e-13 * w_max * scale && (dw - dw_def).abs() <= 1e-13 * dw_max * scale / hh, "{} eval3 at r = {r}: {w} vs {w_def}, {dw} vs {dw_def}", K::NAME);
             if i > 200 {
-                assert_eq!((wi, dwi), (0.0, 0.0));
+                assert_eq!((w, dw), (0.0, 0.0));
             }
         }
     }
