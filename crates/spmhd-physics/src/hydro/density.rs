@@ -158,8 +158,8 @@ fn density_impl<K: Kernel, const KEEP: bool>(
             if rel < p.h_tolerance {
                 // Newton's next step is within the tolerance: accept the h just summed, with its
                 // sums, as SWIFT's ghost does (it keeps h_old and its density), instead of
-                // moving to h_new and summing once more. In a steady run most particles stop
-                // here on the first pass, so the density loop walks its candidates once.
+                // moving to h_new and summing once more: a particle whose drifted h is already
+                // within the tolerance sums over its candidates once.
                 at_h = Some((n, rho_h, drho_h, cnt_h));
                 converged = true;
                 break;
