@@ -37,11 +37,11 @@ pub fn force<K: Kernel, M: MhdScheme>(
     scheme: &M,
     ctx: &LoopCtx,
 ) -> Vec<ForceOut<M::Force>> {
+    let c_fast = &pc.c_fast[..];
     active
         .par_iter()
         .enumerate()
         .map(|(k, &i)| {
-            let c_fast = &pc.c_fast[..];
             let xi = gas.x[i];
             let inv_hi = pc.inv_support[i];
             let (rho_i, p_i, f_i, u_i, vi) = (gas.rho[i], gas.pressure[i], gas.f_gradh[i], gas.u[i], gas.v[i]);

@@ -28,14 +28,14 @@ pub struct GradientOut<G> {
 /// Hubble flow, SWIFT `signal_velocity.h`).
 #[inline(always)]
 pub fn approach_mu(dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
-    if r > 0.0 { approach_mu_rinv(dvdr, r, 1.0 / r, ctx) } else { 0.0 }
+    approach_mu_rinv(dvdr, r, 1.0 / r, ctx)
 }
 
-/// [`approach_mu`] with 1/r already known (r > 0): no division.
+/// [`approach_mu`] with 1/r already known: no division. Zero for coincident particles (r = 0).
 #[inline(always)]
 pub fn approach_mu_rinv(dvdr: f64, r: f64, rinv: f64, ctx: &LoopCtx) -> f64 {
     let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r * r;
-    ctx.a_factor_mu * dvdr_h.min(0.0) * rinv
+    if r > 0.0 { ctx.a_factor_mu * dvdr_h.min(0.0) * rinv } else { 0.0 }
 }
 
 /// Signal velocity v_sig,ij = c_i + c_j − β μ_ij with μ_ij from [`approach_mu`]

@@ -26,7 +26,7 @@
 
 use super::dedner::CleaningEvolution;
 use super::operators::div_b_symmetric_over_rho;
-use super::resistivity::{physical_coefficient, resistive_pair, ResistivityForm};
+use super::resistivity::{physical_coefficient, resistive_heating, resistive_pair, ResistivityForm};
 use super::scheme::{LoopCtx, MhdPair, MhdScheme};
 use super::tensile::{plasma_beta, taper_for, tensile_acceleration};
 use spmhd_core::config::{Mhd, TensileBeta};
@@ -306,7 +306,7 @@ where
         let mut k = 0.0;
         if R::ARTIFICIAL {
             let ka = R::pair_coefficient(&self.params, m, p, &b_i, &b_j, ctx);
-            acc.du_artificial -= 0.5 * t.m_j * ka * db.norm_squared() * (1.0 / mu0);
+            acc.du_artificial += resistive_heating(ka, t.m_j, &db, mu0);
             k += ka;
         }
         if self.params.resistive_eta > 0.0 {

@@ -130,7 +130,13 @@ pub fn physical_coefficient(eta: f64, t: &PairTerms) -> f64 {
 /// The contribution of one pair with coefficient K: (Δd(B/ρ)_i/dt, Δdu_i/dt).
 #[inline(always)]
 pub fn resistive_pair(k: f64, m_j: f64, db: &Vec3, mu_0: f64) -> (Vec3, f64) {
-    (db * (m_j * k), -0.5 * m_j * k * db.norm_squared() * (1.0 / mu_0))
+    (db * (m_j * k), resistive_heating(k, m_j, db, mu_0))
+}
+
+/// The heating −½ m_j K |B_i − B_j|²/μ0 of one pair with coefficient K (≥ 0, as K ≤ 0).
+#[inline(always)]
+pub fn resistive_heating(k: f64, m_j: f64, db: &Vec3, mu_0: f64) -> f64 {
+    -0.5 * m_j * k * db.norm_squared() * (1.0 / mu_0)
 }
 
 #[cfg(feature = "mhd-direct-induction")]

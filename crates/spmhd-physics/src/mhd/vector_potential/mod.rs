@@ -126,7 +126,7 @@
 
 use super::direct_induction::{curl_grad_pair, fast_magnetosonic_speed, magnetic_acceleration, maxwell_stress_pair, MhdParams, NgbStats};
 use super::operators::{div_b_symmetric_over_rho, AntiSymmetric, Symmetric};
-use super::resistivity::{physical_coefficient, resistive_pair, Hopkins2016, Price2018, ResistivityForm};
+use super::resistivity::{physical_coefficient, resistive_heating, resistive_pair, Hopkins2016, Price2018, ResistivityForm};
 use super::scheme::{LoopCtx, MhdPair, MhdScheme, SmoothPair};
 use spmhd_core::config::Mhd;
 use spmhd_core::kernel::Kernel;
@@ -352,7 +352,7 @@ impl MhdScheme for VectorPotential {
         acc.curl_a += curl;
         acc.grad_a += grad;
         if self.gauge_driving {
-            acc.minus_grad_gauge += t.dx * (t.m_j * t.fwi_r / t.rho_i * (m.psi_over_ch[p.i] - m.psi_over_ch[p.j]));
+            acc.minus_grad_gauge += t.dx * (t.m_j * t.fwi_r * t.inv_rho_i * (m.psi_over_ch[p.i] - m.psi_over_ch[p.j]));
         }
         // β of the neighbour from its last B (its own gradient loop runs concurrently).
         let b_j = m.b_over_rho[p.j] * t.rho_j;
@@ -422,7 +422,7 @@ impl MhdScheme for VectorPotential {
         let mut k = 0.0;
         if self.resistivity != VpResistivity::None {
             let ka = self.resistivity.pair_coefficient(&self.params, m, p, &b_i, &b_j, ctx);
-            acc.du_artificial -= 0.5 * t.m_j * ka * db.norm_squared() / mu0;
+            acc.du_artificial += resistive_heating(ka, t.m_j, &db, mu0);
             k += ka;
         }
         if self.params.resistive_eta > 0.0 {
