@@ -309,6 +309,13 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
 
     /// Recomputes grid, supports and signal speeds from the engine's current state.
     pub fn refresh(&mut self) {
+        {
+            let gas = &mut self.engine.state.particles.gas;
+            if let Some(m) = gas.mhd.as_mut() {
+                m.refresh_plasma_beta(&gas.rho, &gas.pressure, self.engine.ctx.mu_0);
+                m.refresh_alfven_speed(&gas.rho, self.engine.ctx.mu_0);
+            }
+        }
         let gas = &self.engine.state.particles.gas;
         let (grid, support) = engine_grid::<K>(self.engine.state.domain, &gas.x, &gas.h);
         self.grid_guess = engine_grid::<K>(self.engine.state.domain, &gas.x, &self.h_guess).0;

@@ -55,28 +55,40 @@ impl Domain {
 /// tabulate on the heap.
 const AXIS_TABLE: usize = 12;
 
-/// Calls `f(c, d²)` for every cell c = o_0 + o_1 + o_2 of the per-axis tables (offset, d²)
-/// whose summed d² is below `reach2`, pruning on the partial sums.
+/// Calls `f(c, d², shift)` for every cell c = o_0 + o_1 + o_2 of the per-axis tables whose
+/// summed d² is below `reach2`, pruning on the partial sums; `shift` holds the three axes'
+/// periodic shifts.
 #[inline(always)]
-fn visit_tabulated<F: FnMut(usize, f64)>(tab: [&[(usize, f64)]; 3], reach2: f64, mut f: F) {
-    for &(oi, d0) in tab[0] {
-        if d0 >= reach2 {
+fn visit_tabulated<F: FnMut(usize, f64, Vec3)>(tab: [&[AxisCell]; 3], reach2: f64, mut f: F) {
+    for a in tab[0] {
+        if a.d2 >= reach2 {
             continue;
         }
-        for &(oj, d1) in tab[1] {
-            let d01 = d0 + d1;
+        for b in tab[1] {
+            let d01 = a.d2 + b.d2;
             if d01 >= reach2 {
                 continue;
             }
-            let oij = oi + oj;
-            for &(ok, d2) in tab[2] {
-                let dd = d01 + d2;
+            let oij = a.offset + b.offset;
+            for c in tab[2] {
+                let dd = d01 + c.d2;
                 if dd < reach2 {
-                    f(oij + ok, dd);
+                    f(oij + c.offset, dd, Vec3::new(a.shift, b.shift, c.shift));
                 }
             }
         }
     }
+}
+
+/// One cell along one axis of a query: its index × stride, the squared distance from the
+/// query to its nearest periodic image, and the periodic shift of the image visited.
+#[derive(Copy, Clone, Debug, Default)]
+struct AxisCell {
+    offset: usize,
+    d2: f64,
+    /// Added to x − x_j for the particles of this cell: −qL for the image x_j + qL of the
+    /// unwrapped cell index c = c_wrapped + qn (0 on open axes and on wrapped axes).
+    shift: f64,
 }
 
 fn n_cells_total(cdim: &[usize; 3]) -> usize {
@@ -162,17 +174,22 @@ impl CellGrid {
         n_cells_total(&self.cdim)
     }
 
-    /// Calls `f(c, d²)` for every cell c whose box comes closer than `reach` to `x`, with d²
-    /// the squared distance from `x` to the nearest periodic image of the cell's box.
+    /// Calls `f(c, d², shift, wrap)` for every cell c whose box comes closer than `reach` to
+    /// `x`, with d² the squared distance from `x` to the nearest periodic image of the cell's
+    /// box. `shift` is the periodic shift of the image visited and `wrap` the bit mask of
+    /// the axes that need the minimum image per particle ([`CellGrid::shifted_separation`]).
     ///
     /// The per-axis cell indices and distances are tabulated once per query (at most
     /// [`AXIS_TABLE`] cells an axis), so the innermost loop does no division or periodic-image
     /// arithmetic (docs/performance.md, hotspot 1c). Cells are visited in the same order as by
     /// the untabulated loop of session 9.
     #[inline(always)]
-    fn cells_near<F: FnMut(usize, f64)>(&self, x: &Vec3, reach: f64, f: F) {
+    fn cells_near<F: FnMut(usize, f64, Vec3, u8)>(&self, x: &Vec3, reach: f64, mut f: F) {
         let mut lo = [0i64; 3];
         let mut hi = [0i64; 3];
+        // Axes on which the query's cells cover the whole (periodic) axis: their cells are
+        // visited once each, and the particles need the minimum image per particle.
+        let mut wrap = 0u8;
         for k in 0..3 {
             let rel = (x[k] - self.origin[k]) / self.cell_size[k];
             let span = reach / self.cell_size[k];
@@ -184,6 +201,7 @@ impl CellGrid {
                     // Whole axis: visit each cell once.
                     a = 0;
                     b = n - 1;
+                    wrap |= 1 << k;
                 }
             } else {
                 a = a.max(0);
@@ -209,13 +227,19 @@ impl CellGrid {
         };
         let reach2 = reach * reach;
         let stride = [self.cdim[1] * self.cdim[2], self.cdim[2], 1];
-        // Per axis: offset of each cell along the axis (index × stride) and its d².
+        // Per axis: offset of each cell along the axis (index × stride), its d² and the
+        // periodic shift of the unwrapped cell c. On an axis that is not wrapped the query
+        // spans fewer than n cells, so reach < L/2 (⌊2 reach/cell⌋ ≤ n − 2) and the image in
+        // the unwrapped cell is the only one within reach: the minimum image, with
+        // x − x_j − qL computed as the minimum-image separation computes it (bit for bit).
         let entry = |k: usize, c: i64| {
             let d = axis_d(k, c);
-            (c.rem_euclid(self.cdim[k] as i64) as usize * stride[k], d * d)
+            let n = self.cdim[k] as i64;
+            let shift = if periodic && wrap & (1 << k) == 0 { -(c.div_euclid(n) as f64) * self.domain.size[k] } else { 0.0 };
+            AxisCell { offset: c.rem_euclid(n) as usize * stride[k], d2: d * d, shift }
         };
         if (0..3).all(|k| hi[k] - lo[k] < AXIS_TABLE as i64) {
-            let mut tab = [[(0usize, 0.0f64); AXIS_TABLE]; 3];
+            let mut tab = [[AxisCell::default(); AXIS_TABLE]; 3];
             let mut len = [0usize; 3];
             for k in 0..3 {
                 for c in lo[k]..=hi[k] {
@@ -223,23 +247,45 @@ impl CellGrid {
                     len[k] += 1;
                 }
             }
-            visit_tabulated([&tab[0][..len[0]], &tab[1][..len[1]], &tab[2][..len[2]]], reach2, f);
+            visit_tabulated([&tab[0][..len[0]], &tab[1][..len[1]], &tab[2][..len[2]]], reach2, |c, dd, sh| f(c, dd, sh, wrap));
         } else {
             // Wide queries (a reach of many cells): the same tables on the heap.
-            let tab: Vec<Vec<(usize, f64)>> = (0..3).map(|k| (lo[k]..=hi[k]).map(|c| entry(k, c)).collect()).collect();
-            visit_tabulated([&tab[0], &tab[1], &tab[2]], reach2, f);
+            let tab: Vec<Vec<AxisCell>> = (0..3).map(|k| (lo[k]..=hi[k]).map(|c| entry(k, c)).collect()).collect();
+            visit_tabulated([&tab[0], &tab[1], &tab[2]], reach2, |c, dd, sh| f(c, dd, sh, wrap));
         }
+    }
+
+    /// x − x_j in a cell visited by [`CellGrid::cells_near`] with periodic `shift`, and the
+    /// minimum image on the `wrap` axes: equal to [`Domain::separation`] for every particle
+    /// within the query's reach (see `cells_near`), without its per-particle tests on the
+    /// other axes (docs/performance.md, session 15).
+    #[inline(always)]
+    fn shifted_separation(&self, x: &Vec3, xj: &Vec3, shift: &Vec3, wrap: u8) -> Vec3 {
+        let mut d = (x - xj) + shift;
+        if wrap != 0 {
+            for k in 0..3 {
+                if wrap & (1 << k) != 0 {
+                    let l = self.domain.size[k];
+                    if d[k] > 0.5 * l {
+                        d[k] -= l;
+                    } else if d[k] < -0.5 * l {
+                        d[k] += l;
+                    }
+                }
+            }
+        }
+        d
     }
 
     /// Calls `f(j, dx, r²)` for every particle j with |x − x_j| < r (dx = x − x_j, minimum image).
     #[inline]
     pub fn for_each_within<F: FnMut(usize, Vec3, f64)>(&self, xs: &[Vec3], x: &Vec3, r: f64, mut f: F) {
         let r2 = r * r;
-        self.cells_near(x, r, |c, _| {
+        self.cells_near(x, r, |c, _, shift, wrap| {
             let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
             for &pj in &self.indices[s..e] {
                 let pj = pj as usize;
-                let dx = self.domain.separation(x, &xs[pj]);
+                let dx = self.shifted_separation(x, &xs[pj], &shift, wrap);
                 let d2 = dx.norm_squared();
                 if d2 < r2 {
                     f(pj, dx, d2);
@@ -309,7 +355,7 @@ impl CellGrid {
     #[inline]
     pub fn for_each_mutual<F: FnMut(usize, Vec3, f64)>(&self, xs: &[Vec3], radius: &[f64], x: &Vec3, r: f64, mut f: F) {
         let reach = r.max(self.rmax_global);
-        self.cells_near(x, reach, |c, dd| {
+        self.cells_near(x, reach, |c, dd, shift, wrap| {
             let rc = r.max(self.cell_rmax[c]);
             if dd >= rc * rc {
                 return;
@@ -317,7 +363,7 @@ impl CellGrid {
             let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
             for &pj in &self.indices[s..e] {
                 let pj = pj as usize;
-                let dx = self.domain.separation(x, &xs[pj]);
+                let dx = self.shifted_separation(x, &xs[pj], &shift, wrap);
                 let d2 = dx.norm_squared();
                 let rr = r.max(radius[pj]);
                 if d2 < rr * rr {
@@ -530,7 +576,13 @@ mod tests {
                 let g = CellGrid::build(d, &x, cell, 64);
                 for i in (0..n).step_by(37) {
                     let mut got = Vec::new();
-                    g.for_each_within(&x, &x[i], r, |j, _, _| got.push(j));
+                    g.for_each_within(&x, &x[i], r, |j, dx, d2| {
+                        // The cell's periodic shift gives the minimum image, bit for bit.
+                        let want = d.separation(&x[i], &x[j]);
+                        assert_eq!((dx - want).amax(), 0.0, "dx of {i}-{j}: {dx:?} against {want:?}");
+                        assert_eq!(d2, want.norm_squared());
+                        got.push(j)
+                    });
                     got.sort();
                     let want: Vec<usize> = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < r).collect();
                     assert_eq!(got, want, "periodic={periodic} cell={cell} r={r}");
@@ -541,7 +593,10 @@ mod tests {
                 g.set_radii(&radii);
                 for i in (0..n).step_by(53) {
                     let mut got = Vec::new();
-                    g.for_each_mutual(&x, &radii, &x[i], radii[i], |j, _, _| got.push(j));
+                    g.for_each_mutual(&x, &radii, &x[i], radii[i], |j, dx, _| {
+                        assert_eq!((dx - d.separation(&x[i], &x[j])).amax(), 0.0, "mutual dx of {i}-{j}");
+                        got.push(j)
+                    });
                     got.sort();
                     let want: Vec<usize> = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
                     assert_eq!(got, want, "mutual periodic={periodic} cell={cell} r={r}");

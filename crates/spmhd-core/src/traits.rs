@@ -24,6 +24,10 @@ pub struct PairTerms {
     /// precompute the reciprocals once per particle; docs/performance.md, session 14).
     pub inv_rho_i: f64,
     pub inv_rho_j: f64,
+    /// 1/(ρ_i + ρ_j), which the force loop forms for the viscosity anyway and the Hopkins-2016
+    /// resistivity reuses. The gradient loop's pair terms do not use it and set it to NaN, so
+    /// a use there would show as NaN in every test.
+    pub inv_rho_sum: f64,
     /// f_ij W'(r, h_i)/r, the grad-h corrected kernel derivative of i over r.
     pub fwi_r: f64,
     /// f_ji W'(r, h_j)/r.

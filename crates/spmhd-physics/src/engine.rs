@@ -770,6 +770,12 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         let domain = self.state.domain;
         // Signal speeds (c_ms with MHD) and the reciprocals of every particle: ρ, h, f and P
         // are fixed from here to the end of the force loop.
+        {
+            let gas = &mut self.state.particles.gas;
+            if let Some(m) = gas.mhd.as_mut() {
+                m.refresh_plasma_beta(&gas.rho, &gas.pressure, self.ctx.mu_0);
+            }
+        }
         let pair_cache = {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);
@@ -836,7 +842,14 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         }
         self.timers.add(Phase::Gradient, t0);
         let t0 = Instant::now();
-        // Force.
+        // Force. The Alfvén speeds from the B the force loop reads (the vector potential sets
+        // B = ∇×A in its gradient loop).
+        {
+            let gas = &mut self.state.particles.gas;
+            if let Some(m) = gas.mhd.as_mut() {
+                m.refresh_alfven_speed(&gas.rho, self.ctx.mu_0);
+            }
+        }
         {
             let gas = &self.state.particles.gas;
             let m = gas.mhd.as_ref().unwrap_or(&self.empty_mhd);

@@ -29,10 +29,12 @@ fn sums<K: Kernel>(r2s: &[(f64, f64)], h: f64) -> (f64, f64, f64, f64, u32) {
     let hh2 = hh * hh;
     let (mut n, mut dn, mut rho, mut drho, mut cnt) = (0.0, 0.0, 0.0, 0.0, 0u32);
     let hinv = 1.0 / h;
+    // 1/H once per sum (what `K::eval3(r, h)` would form for every neighbour).
+    let inv_support = K::inv_support3(h);
     for &(r2, m) in r2s {
         if r2 < hh2 {
             let r = r2.sqrt();
-            let (w, dw) = K::eval3(r, h);
+            let (w, dw) = K::eval3_inv(r, inv_support);
             // ∂W/∂h = −(3W + r ∂W/∂r)/h in 3-D.
             let dwdh = -(3.0 * w + r * dw) * hinv;
             n += w;

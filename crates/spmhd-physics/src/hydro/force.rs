@@ -26,6 +26,25 @@ pub struct ForceOut<F> {
     pub mhd: F,
 }
 
+/// 1/r, 1/(ρ_i + ρ_j) and 1/(|P_i| + |P_j|) of a pair (`rho_sum`, `p_sum` the two sums),
+/// which the force loop needs for every pair, from one division: with q = 1/(r ρ̄ P̄),
+/// 1/r = ρ̄P̄ q, 1/ρ̄ = rP̄ q and 1/P̄ = rρ̄ q. A division costs several multiplications'
+/// throughput (docs/performance.md, session 15); the three agree with separate divisions to
+/// a few ulp. The result is symmetric in i ↔ j (it depends on the symmetric sums only), so
+/// the pair forces stay antisymmetric. Where r ρ̄ P̄ leaves the normal range (P̄ = 0, or
+/// extreme values) it divides separately; 1/P̄ is then 0 for P̄ = 0.
+#[inline(always)]
+pub fn pair_reciprocals(r: f64, rho_sum: f64, p_sum: f64) -> (f64, f64, f64) {
+    let rho_p = rho_sum * p_sum;
+    let prod = r * rho_p;
+    if prod.is_normal() && rho_p.is_finite() {
+        let q = 1.0 / prod;
+        (rho_p * q, (r * p_sum) * q, (r * rho_sum) * q)
+    } else {
+        (1.0 / r, 1.0 / rho_sum, if p_sum > 0.0 { 1.0 / p_sum } else { 0.0 })
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn force<K: Kernel, M: MhdScheme>(
     domain: &Domain,
@@ -52,7 +71,9 @@ pub fn force<K: Kernel, M: MhdScheme>(
                 let dx = domain.separation(&xi, &gas.x[j]);
                 let r2 = dx.norm_squared();
                 let r = r2.sqrt();
-                let rinv = 1.0 / r;
+                let (p_i_abs, p_j_abs) = (p_i.abs(), gas.pressure[j].abs());
+                let rho_ij = rho_i + gas.rho[j];
+                let (rinv, inv_rho_ij, inv_p_ij) = pair_reciprocals(r, rho_ij, p_i_abs + p_j_abs);
                 let (w_i, dw_i) = K::eval3_inv(r, inv_hi);
                 let (_, dw_j) = K::eval3_inv(r, pc.inv_support[j]);
                 let mj = gas.mass[j];
@@ -72,20 +93,14 @@ pub fn force<K: Kernel, M: MhdScheme>(
                 out.v_sig = out.v_sig.max(v_sig);
                 out.min_ngb_bin = out.min_ngb_bin.min(gas.time.bin[j]);
                 out.max_ngb_bin = out.max_ngb_bin.max(gas.time.bin[j]);
-                let rho_ij = rho_i + rho_j;
-                let inv_rho_ij = 1.0 / rho_ij;
                 let visc = -0.25 * (gas.alpha_visc[i] + gas.alpha_visc[j]) * (gas.balsara[i] + gas.balsara[j]) * v_sig * mu * inv_rho_ij;
                 let visc_term = visc * 0.5 * (fwi_r + fwj_r);
                 out.a -= mj * (acc_p + visc_term) * dx;
                 // du/dt: P dV work of i plus half the viscous heating of the pair.
                 out.du_dt += mj * pr_i * dvdr * dw_i * rinv + 0.5 * mj * visc_term * dvdr_h;
                 // Conduction (Price 2008 form, SPHENIX signal speed and pressure-weighted α_D).
-                let (p_i_abs, p_j_abs) = (p_i.abs(), p_j.abs());
-                let alpha_d = if p_i_abs + p_j_abs > 0.0 {
-                    (p_i_abs * gas.alpha_diff[i] + p_j_abs * gas.alpha_diff[j]) / (p_i_abs + p_j_abs)
-                } else {
-                    0.0
-                };
+                // (inv_p_ij = 0 for P_i = P_j = 0, where α_D = 0.)
+                let alpha_d = (p_i_abs * gas.alpha_diff[i] + p_j_abs * gas.alpha_diff[j]) * inv_p_ij;
                 if alpha_d > 0.0 {
                     // Borrow et al. (2022) eq. 21–23: v_D = ½ α_D (√(2|P_i−P_j|/(ρ_i+ρ_j)) +
                     // |a^{(3γ−5)/2} v_ij·r̂_ij|) — the full, not only the converging, radial
@@ -98,7 +113,7 @@ pub fn force<K: Kernel, M: MhdScheme>(
                 // dh/dt = −(h_i/3) Σ (m_j/ρ_j) v_ij·∇_i W_ij.
                 out.dh_dt -= mj * inv_rho_j * dvdr * dw_i * rinv;
                 if M::ACTIVE {
-                    let terms = PairTerms { dx, r, m_i: gas.mass[i], m_j: mj, rho_i, rho_j, inv_rho_i, inv_rho_j, fwi_r, fwj_r };
+                    let terms = PairTerms { dx, r, m_i: gas.mass[i], m_j: mj, rho_i, rho_j, inv_rho_i, inv_rho_j, inv_rho_sum: inv_rho_ij, fwi_r, fwj_r };
                     let pair = MhdPair { i, j, terms, dv, w_i };
                     scheme.force_pair(gas, mhd_fields, &pair, ctx, &mut out.mhd);
                 }
@@ -107,4 +122,25 @@ pub fn force<K: Kernel, M: MhdScheme>(
             out
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pair_reciprocals;
+
+    #[test]
+    fn pair_reciprocals_match_separate_divisions() {
+        // Three roundings (two products and the division) against one: a few ulp.
+        for &(r, rho, p) in &[(0.013, 2.5, 0.7), (1e-6, 1e8, 3e-12), (0.5, 1.0, 1e5), (2.0, 1e-30, 1e-40)] {
+            let (ri, rhoi, pi) = pair_reciprocals(r, rho, p);
+            assert!((ri * r - 1.0).abs() < 1e-15, "1/r at {r}");
+            assert!((rhoi * rho - 1.0).abs() < 1e-15, "1/rho at {rho}");
+            assert!((pi * p - 1.0).abs() < 1e-15, "1/P at {p}");
+        }
+        // P_i = P_j = 0: separate divisions, 1/P̄ = 0 (α_D = 0), 1/r and 1/ρ̄ exact.
+        assert_eq!(pair_reciprocals(0.25, 4.0, 0.0), (4.0, 0.25, 0.0));
+        // A product below the normal range falls back to separate divisions.
+        let (ri, rhoi, pi) = pair_reciprocals(1e-200, 1e-100, 1e-50);
+        assert_eq!((ri, rhoi, pi), (1.0 / 1e-200, 1.0 / 1e-100, 1.0 / 1e-50));
+    }
 }

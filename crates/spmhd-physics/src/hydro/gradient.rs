@@ -119,6 +119,7 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
                             rho_j: gas.rho[j],
                             inv_rho_i,
                             inv_rho_j,
+                            inv_rho_sum: f64::NAN,
                             fwi_r: gas.f_gradh[i] * dw_r,
                             fwj_r: gas.f_gradh[j] * dw_j * rinv,
                         };

@@ -132,11 +132,12 @@ pub struct NgbStats {
 }
 
 impl NgbStats {
-    /// Adds neighbour j of the pair (B_j its field).
+    /// Adds neighbour j of the pair.
     #[inline(always)]
-    pub fn add(&mut self, gas: &Gas, p: &MhdPair, b_j: &Vec3, ctx: &LoopCtx) {
+    pub fn add(&mut self, m: &MhdFields, p: &MhdPair) {
         let t = &p.terms;
-        let beta_j = plasma_beta(gas.pressure[p.j], b_j.norm_squared(), ctx.mu_0);
+        // β_j = 2μ0 P_j/B_j² from `MhdFields::plasma_beta` (filled before the gradient loop).
+        let beta_j = m.plasma_beta[p.j];
         self.beta2 += beta_j * beta_j;
         self.n_ngb += 1.0;
         let v_j = t.m_j * t.inv_rho_j;
@@ -256,14 +257,14 @@ where
     }
 
     #[inline(always)]
-    fn gradient_pair(&self, gas: &Gas, m: &MhdFields, p: &MhdPair, ctx: &LoopCtx, acc: &mut DiGrad) {
+    fn gradient_pair(&self, _: &Gas, m: &MhdFields, p: &MhdPair, _: &LoopCtx, acc: &mut DiGrad) {
         let t = &p.terms;
         let b_i = m.b_over_rho[p.i] * t.rho_i;
         let b_j = m.b_over_rho[p.j] * t.rho_j;
         let (curl, grad) = curl_grad_pair(t, &(b_i - b_j));
         acc.curl_b += curl;
         acc.grad_b += grad;
-        acc.stats.add(gas, p, &b_j, ctx);
+        acc.stats.add(m, p);
     }
 
     fn end_gradient(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: DiGrad, ctx: &LoopCtx) {

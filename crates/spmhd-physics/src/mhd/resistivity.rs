@@ -67,7 +67,8 @@ pub trait ResistivityForm: Resistivity {
     /// α_AR,i stored at the end of the gradient loop from h_i, ∂_lB_k and |B_i|.
     fn switch(prm: &MhdParams, h: f64, grad_b: &Mat3, b_abs: f64) -> f64;
     /// The artificial pair coefficient K_ij (symmetric in i ↔ j). `m.alpha_ar` must hold the
-    /// switch of both particles.
+    /// switch of both particles, and `m.v_alfven` their Alfvén speeds
+    /// ([`MhdFields::refresh_alfven_speed`]).
     fn pair_coefficient(prm: &MhdParams, m: &MhdFields, p: &MhdPair, b_i: &Vec3, b_j: &Vec3, ctx: &LoopCtx) -> f64;
 }
 
@@ -109,13 +110,14 @@ impl ResistivityForm for Hopkins2016 {
     }
     /// a a_c · ᾱ v̄_A F̄/ρ̄² (notes §1.4 item 6, with the comoving factor a a_c derived above).
     #[inline(always)]
-    fn pair_coefficient(_: &MhdParams, m: &MhdFields, p: &MhdPair, b_i: &Vec3, b_j: &Vec3, ctx: &LoopCtx) -> f64 {
+    fn pair_coefficient(_: &MhdParams, m: &MhdFields, p: &MhdPair, _: &Vec3, _: &Vec3, ctx: &LoopCtx) -> f64 {
         let t = &p.terms;
         let alpha = 0.5 * (m.alpha_ar[p.i] + m.alpha_ar[p.j]);
-        // v_A = sqrt(B²/(μ0 ρ)) and 1/ρ̄² = (2/(ρ_i + ρ_j))²: two roots and one division.
-        let inv_mu_0 = 1.0 / ctx.mu_0;
-        let v_a = 0.5 * ((b_i.norm_squared() * t.inv_rho_i * inv_mu_0).sqrt() + (b_j.norm_squared() * t.inv_rho_j * inv_mu_0).sqrt());
-        let inv_rho_mean = 2.0 / (t.rho_i + t.rho_j);
+        // v̄_A from the per-particle v_A = sqrt(B²/(μ0 ρ)) (`MhdFields::v_alfven`, filled before
+        // the force loop from the B it reads) and 1/ρ̄ = 2/(ρ_i + ρ_j) from the force loop's
+        // 1/(ρ_i + ρ_j): no root or division per pair.
+        let v_a = 0.5 * (m.v_alfven[p.i] + m.v_alfven[p.j]);
+        let inv_rho_mean = 2.0 * t.inv_rho_sum;
         let f = 0.5 * (t.fwi_r + t.fwj_r) * t.r;
         ctx.a * ctx.a_factor_sound_speed * alpha * v_a * f * (inv_rho_mean * inv_rho_mean)
     }

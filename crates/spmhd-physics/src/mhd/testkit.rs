@@ -39,6 +39,7 @@ pub fn make_pair<K: Kernel>(gas: &Gas, i: usize, j: usize, dx: Vec3) -> MhdPair 
         rho_j: gas.rho[j],
         inv_rho_i: 1.0 / gas.rho[i],
         inv_rho_j: 1.0 / gas.rho[j],
+        inv_rho_sum: 1.0 / (gas.rho[i] + gas.rho[j]),
         fwi_r: gas.f_gradh[i] * dwi / r,
         fwj_r: gas.f_gradh[j] * dwj / r,
     };
@@ -84,6 +85,8 @@ impl Cloud {
 
     /// Gradient loop over every particle (all active), then `end_gradient`.
     pub fn gradient_loop<S: MhdScheme, K: Kernel>(&mut self, s: &S, ctx: &LoopCtx) {
+        self.mf.refresh_plasma_beta(&self.gas.rho, &self.gas.pressure, ctx.mu_0);
+        self.mf.refresh_alfven_speed(&self.gas.rho, ctx.mu_0);
         let accs: Vec<S::Grad> = (0..self.gas.len())
             .into_par_iter()
             .map(|i| {
@@ -102,6 +105,8 @@ impl Cloud {
 
     /// Force loop over every particle (symmetric neighbour set), then `end_force`.
     pub fn force_loop<S: MhdScheme, K: Kernel>(&mut self, s: &S, ctx: &LoopCtx) -> Vec<(Vec3, f64)> {
+        self.mf.refresh_plasma_beta(&self.gas.rho, &self.gas.pressure, ctx.mu_0);
+        self.mf.refresh_alfven_speed(&self.gas.rho, ctx.mu_0);
         let accs: Vec<S::Force> = (0..self.gas.len())
             .into_par_iter()
             .map(|i| {

@@ -342,7 +342,7 @@ impl MhdScheme for VectorPotential {
     }
 
     #[inline(always)]
-    fn gradient_pair(&self, gas: &Gas, m: &MhdFields, p: &MhdPair, ctx: &LoopCtx, acc: &mut VpGrad) {
+    fn gradient_pair(&self, _: &Gas, m: &MhdFields, p: &MhdPair, _: &LoopCtx, acc: &mut VpGrad) {
         let t = &p.terms;
         if m.a_vec.is_empty() {
             // No initial field at all (`init_from_b` not called): A ≡ 0, allocated below.
@@ -354,9 +354,9 @@ impl MhdScheme for VectorPotential {
         if self.gauge_driving {
             acc.minus_grad_gauge += t.dx * (t.m_j * t.fwi_r * t.inv_rho_i * (m.psi_over_ch[p.i] - m.psi_over_ch[p.j]));
         }
-        // β of the neighbour from its last B (its own gradient loop runs concurrently).
-        let b_j = m.b_over_rho[p.j] * t.rho_j;
-        acc.stats.add(gas, p, &b_j, ctx);
+        // β of the neighbour from its last B (`MhdFields::plasma_beta`, filled before this loop;
+        // its own gradient loop runs concurrently).
+        acc.stats.add(m, p);
     }
 
     fn end_gradient(&self, gas: &Gas, m: &mut MhdFields, i: usize, acc: VpGrad, ctx: &LoopCtx) {
