@@ -6,6 +6,7 @@
 //! pair term is written so that the contribution of (i, j) is the exact negative of that of
 //! (j, i), so momentum is conserved to round-off when all particles are active.
 
+use super::geometry::NeighbourGeometry;
 use super::gradient::signal_velocity_mu;
 use super::pair_cache::PairCache;
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
@@ -45,6 +46,34 @@ pub fn pair_reciprocals(r: f64, rho_sum: f64, p_sum: f64) -> (f64, f64, f64) {
     }
 }
 
+/// The force loop's per-neighbour geometry and reciprocals of one particle, computed before
+/// its pair loop ([`NeighbourGeometry`]; the three reciprocals of [`pair_reciprocals`]).
+#[derive(Clone, Debug, Default)]
+struct ForceGeometry {
+    geo: NeighbourGeometry,
+    inv_rho_sum: Vec<f64>,
+    inv_p_sum: Vec<f64>,
+}
+
+impl ForceGeometry {
+    #[inline]
+    fn fill(&mut self, domain: &Domain, gas: &Gas, xi: &Vec3, rho_i: f64, p_i: f64, list: &[u32]) {
+        self.geo.fill_separations(domain, &gas.x, xi, list);
+        let n = list.len();
+        self.geo.rinv.resize(n, 0.0);
+        self.inv_rho_sum.resize(n, 0.0);
+        self.inv_p_sum.resize(n, 0.0);
+        let p_i_abs = p_i.abs();
+        for (m, &j) in list.iter().enumerate() {
+            let j = j as usize;
+            let (a, b, c) = pair_reciprocals(self.geo.r[m], rho_i + gas.rho[j], p_i_abs + gas.pressure[j].abs());
+            self.geo.rinv[m] = a;
+            self.inv_rho_sum[m] = b;
+            self.inv_p_sum[m] = c;
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn force<K: Kernel, M: MhdScheme>(
     domain: &Domain,
@@ -60,20 +89,21 @@ pub fn force<K: Kernel, M: MhdScheme>(
     active
         .par_iter()
         .enumerate()
-        .map(|(k, &i)| {
+        .map_init(ForceGeometry::default, |fg, (k, &i)| {
             let xi = gas.x[i];
             let inv_hi = pc.inv_support[i];
             let (rho_i, p_i, f_i, u_i, vi) = (gas.rho[i], gas.pressure[i], gas.f_gradh[i], gas.u[i], gas.v[i]);
             let (inv_rho_i, pr_i) = (pc.inv_rho[i], pc.pr[i]);
             let mut out = ForceOut::<M::Force> { v_sig: gas.v_sig[i], min_ngb_bin: gas.time.bin[i], max_ngb_bin: gas.time.bin[i], ..Default::default() };
-            for &j in ngb.of(k) {
+            let list = ngb.of(k);
+            fg.fill(domain, gas, &xi, rho_i, p_i, list);
+            let p_i_abs = p_i.abs();
+            for (n, &j) in list.iter().enumerate() {
                 let j = j as usize;
-                let dx = domain.separation(&xi, &gas.x[j]);
+                let (dx, r) = (fg.geo.dx[n], fg.geo.r[n]);
                 let r2 = dx.norm_squared();
-                let r = r2.sqrt();
-                let (p_i_abs, p_j_abs) = (p_i.abs(), gas.pressure[j].abs());
-                let rho_ij = rho_i + gas.rho[j];
-                let (rinv, inv_rho_ij, inv_p_ij) = pair_reciprocals(r, rho_ij, p_i_abs + p_j_abs);
+                let (rinv, inv_rho_ij, inv_p_ij) = (fg.geo.rinv[n], fg.inv_rho_sum[n], fg.inv_p_sum[n]);
+                let p_j_abs = gas.pressure[j].abs();
                 let (w_i, dw_i) = K::eval3_inv(r, inv_hi);
                 let (_, dw_j) = K::eval3_inv(r, pc.inv_support[j]);
                 let mj = gas.mass[j];

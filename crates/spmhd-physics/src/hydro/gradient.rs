@@ -2,6 +2,7 @@
 //! signal velocity, and the neighbour extremes the switches and the time-step limiter need
 //! (SPHENIX, `swift-mhd-notes.md` §2.2). MHD gradient terms are accumulated alongside.
 
+use super::geometry::NeighbourGeometry;
 use super::pair_cache::PairCache;
 use crate::mhd::{LoopCtx, MhdPair, MhdScheme};
 use rayon::prelude::*;
@@ -76,19 +77,18 @@ pub fn gradient<K: Kernel, M: MhdScheme>(
     active
         .par_iter()
         .enumerate()
-        .map(|(k, &i)| {
+        .map_init(NeighbourGeometry::default, |geo, (k, &i)| {
             let xi = gas.x[i];
             let inv_hi = pc.inv_support[i];
             let (rho_i, u_i, vi) = (gas.rho[i], gas.u[i], gas.v[i]);
             let inv_rho_i = pc.inv_rho[i];
             let mut out = GradientOut::<M::Grad> { v_sig: 2.0 * c_fast[i], v_sig_cd: c_fast[i], min_ngb_bin: gas.time.bin[i], ..Default::default() };
             let mut curl = Vec3::zeros();
-            for &j in ngb.of(k) {
+            let list = ngb.of(k);
+            geo.fill(domain, &gas.x, &xi, list);
+            for (n, &j) in list.iter().enumerate() {
                 let j = j as usize;
-                let dx = domain.separation(&xi, &gas.x[j]);
-                let r2 = dx.norm_squared();
-                let r = r2.sqrt();
-                let rinv = 1.0 / r;
+                let (dx, r, rinv) = (geo.dx[n], geo.r[n], geo.rinv[n]);
                 let dv = vi - gas.v[j];
                 let dvdr = dv.dot(&dx);
                 let mu = approach_mu_rinv(dvdr, r, rinv, ctx);

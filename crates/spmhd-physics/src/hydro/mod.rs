@@ -4,6 +4,7 @@
 
 pub mod density;
 pub mod force;
+pub mod geometry;
 pub mod gradient;
 pub mod pair_cache;
 pub mod smooth;
