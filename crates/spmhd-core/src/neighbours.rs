@@ -26,15 +26,22 @@ impl Domain {
         let mut d = xi - xj;
         if self.periodic {
             for k in 0..3 {
-                let l = self.size[k];
-                if d[k] > 0.5 * l {
-                    d[k] -= l;
-                } else if d[k] < -0.5 * l {
-                    d[k] += l;
-                }
+                d[k] = self.min_image_axis(k, d[k]);
             }
         }
         d
+    }
+    /// The minimum image of a separation `d` along periodic axis `k`.
+    #[inline(always)]
+    fn min_image_axis(&self, k: usize, d: f64) -> f64 {
+        let l = self.size[k];
+        if d > 0.5 * l {
+            d - l
+        } else if d < -0.5 * l {
+            d + l
+        } else {
+            d
+        }
     }
     /// Wraps a position into [0, L) in periodic boxes.
     #[inline]
@@ -265,12 +272,7 @@ impl CellGrid {
         if wrap != 0 {
             for k in 0..3 {
                 if wrap & (1 << k) != 0 {
-                    let l = self.domain.size[k];
-                    if d[k] > 0.5 * l {
-                        d[k] -= l;
-                    } else if d[k] < -0.5 * l {
-                        d[k] += l;
-                    }
+                    d[k] = self.domain.min_image_axis(k, d[k]);
                 }
             }
         }
