@@ -2,12 +2,12 @@
 //! pair loop.
 //!
 //! In the gradient and force loops every pair term waits on r = √(x_ij²) and then on 1/r: a
-//! square root and a division in a row, each of which takes as long as a dozen
-//! multiplications. The loop body is too long for the processor to overlap that wait with the
-//! next pair, so the loops spent about a quarter of their time on it (docs/performance.md,
-//! session 15). Taken out of the pair loop, the roots and divisions of all neighbours are
-//! independent and run back to back (two at a time with SSE2). The values are the same to the
-//! bit as computed in the pair loop: IEEE square roots and divisions are exactly rounded.
+//! square root and a division in a row, each with the latency of several multiplications.
+//! The loop body is too long for the processor to overlap that wait with the next pair: a
+//! quarter of the gradient loop's profile samples sat on it (docs/performance.md, session
+//! 15). Taken out of the pair loop, the roots and divisions of all neighbours are independent
+//! and run back to back (two at a time with SSE2). The values are the same to the bit as
+//! computed in the pair loop: IEEE square roots and divisions are exactly rounded.
 
 use spmhd_core::neighbours::Domain;
 use spmhd_core::particles::Vec3;
