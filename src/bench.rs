@@ -312,8 +312,8 @@ impl<K: Kernel, M: MhdScheme> Fixture<K, M> {
         {
             let gas = &mut self.engine.state.particles.gas;
             if let Some(m) = gas.mhd.as_mut() {
-                m.refresh_plasma_beta(&gas.rho, &gas.pressure, self.engine.ctx.mu_0);
-                m.refresh_alfven_speed(&gas.rho, self.engine.ctx.mu_0);
+                spmhd_physics::mhd::tensile::refresh_plasma_beta(m, &gas.rho, &gas.pressure, self.engine.ctx.mu_0);
+                spmhd_physics::mhd::resistivity::refresh_alfven_speed(m, &gas.rho, self.engine.ctx.mu_0);
             }
         }
         let gas = &self.engine.state.particles.gas;

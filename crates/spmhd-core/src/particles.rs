@@ -130,13 +130,14 @@ pub struct MhdFields {
     #[serde(default)]
     pub b_raw_over_rho: Vec<Vec3>,
     /// Pair-loop scratch, refilled every step before the force loop by
-    /// [`MhdFields::refresh_alfven_speed`] and never written out: the Alfvén speed
-    /// v_A = sqrt(B²/(μ0 ρ)) of each particle, read by the Hopkins-2016 resistivity.
+    /// `spmhd_physics::mhd::resistivity::refresh_alfven_speed` and never written out: the
+    /// Alfvén speed v_A = sqrt(B²/(μ0 ρ)) of each particle, read by the Hopkins-2016
+    /// resistivity.
     #[serde(skip, default)]
     pub v_alfven: Vec<f64>,
     /// Pair-loop scratch like `v_alfven`, refilled before the gradient loop by
-    /// [`MhdFields::refresh_plasma_beta`]: the plasma β = 2μ0 P/B² (∞ for B = 0), read for
-    /// every neighbour by the β_rms sum of the gradient loop.
+    /// `spmhd_physics::mhd::tensile::refresh_plasma_beta`: the plasma β = 2μ0 P/B² (∞ for
+    /// B = 0), read for every neighbour by the β_rms sum of the gradient loop.
     #[serde(skip, default)]
     pub plasma_beta: Vec<f64>,
 }
@@ -182,35 +183,6 @@ impl MhdFields {
             self.a_vec.swap_remove(i);
         }
         rm!(b_over_rho, b_over_rho_full, db_over_rho_dt, psi_over_ch, psi_over_ch_full, dpsi_over_ch_dt, div_b, curl_b, grad_b, beta_rms, alpha_ar, du_dt_ar, sph_err, sph_grad_err, f_mag, b_raw_over_rho, v_alfven, plasma_beta);
-    }
-
-    /// Fills `plasma_beta` (the gradient loop's pair-loop scratch) of every particle from the
-    /// predicted B/ρ, ρ and P: a division per particle that the β_rms sum would otherwise
-    /// repeat for every neighbour (docs/performance.md, session 15). It is the expression the
-    /// pair term used (`mhd::tensile::plasma_beta`), so the sums are unchanged to the bit.
-    pub fn refresh_plasma_beta(&mut self, rho: &[f64], pressure: &[f64], mu_0: f64) {
-        use rayon::prelude::*;
-        self.plasma_beta.resize(rho.len(), 0.0);
-        let b_over_rho = &self.b_over_rho;
-        self.plasma_beta.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, beta)| {
-            let b2 = (b_over_rho[i] * rho[i]).norm_squared();
-            *beta = if b2 > 0.0 { 2.0 * mu_0 * pressure[i] / b2 } else { f64::INFINITY };
-        });
-    }
-
-    /// Fills `v_alfven` (the force loop's pair-loop scratch), v_A = sqrt(B²/(μ0 ρ)), of every
-    /// particle from the B/ρ the force loop will read: called after the gradient loop, which
-    /// the vector potential uses to set B = ∇×A. The same expression as the pair term had,
-    /// so the sums are unchanged to the bit.
-    pub fn refresh_alfven_speed(&mut self, rho: &[f64], mu_0: f64) {
-        use rayon::prelude::*;
-        self.v_alfven.resize(rho.len(), 0.0);
-        let inv_mu_0 = 1.0 / mu_0;
-        let b_over_rho = &self.b_over_rho;
-        self.v_alfven.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, va)| {
-            let b2 = (b_over_rho[i] * rho[i]).norm_squared();
-            *va = (b2 * (1.0 / rho[i]) * inv_mu_0).sqrt();
-        });
     }
 
     /// Magnetic flux density B = (B/ρ) ρ of particle i.

@@ -773,7 +773,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         {
             let gas = &mut self.state.particles.gas;
             if let Some(m) = gas.mhd.as_mut() {
-                m.refresh_plasma_beta(&gas.rho, &gas.pressure, self.ctx.mu_0);
+                crate::mhd::tensile::refresh_plasma_beta(m, &gas.rho, &gas.pressure, self.ctx.mu_0);
             }
         }
         let pair_cache = {
@@ -847,7 +847,7 @@ impl<K: Kernel, M: MhdScheme> Engine<K, M> {
         {
             let gas = &mut self.state.particles.gas;
             if let Some(m) = gas.mhd.as_mut() {
-                m.refresh_alfven_speed(&gas.rho, self.ctx.mu_0);
+                crate::mhd::resistivity::refresh_alfven_speed(m, &gas.rho, self.ctx.mu_0);
             }
         }
         {

@@ -26,27 +26,16 @@ pub struct GradientOut<G> {
 }
 
 /// μ_ij = a_μ min(v_ij·x_ij + a²H r², 0)/r (≤ 0; the approach speed along x̂_ij with the
-/// Hubble flow, SWIFT `signal_velocity.h`).
-#[inline(always)]
-pub fn approach_mu(dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
-    approach_mu_rinv(dvdr, r, 1.0 / r, ctx)
-}
-
-/// [`approach_mu`] with 1/r already known: no division. Zero for coincident particles (r = 0).
+/// Hubble flow, SWIFT `signal_velocity.h`), with 1/r already known: no division. Zero for
+/// coincident particles (r = 0).
 #[inline(always)]
 pub fn approach_mu_rinv(dvdr: f64, r: f64, rinv: f64, ctx: &LoopCtx) -> f64 {
     let dvdr_h = dvdr + ctx.a * ctx.a * ctx.hubble * r * r;
     if r > 0.0 { ctx.a_factor_mu * dvdr_h.min(0.0) * rinv } else { 0.0 }
 }
 
-/// Signal velocity v_sig,ij = c_i + c_j − β μ_ij with μ_ij from [`approach_mu`]
+/// Signal velocity v_sig,ij = c_i + c_j − β μ_ij for μ_ij from [`approach_mu_rinv`]
 /// (SWIFT `signal_velocity.h`, notes §1.5); c = c_ms with MHD.
-#[inline(always)]
-pub fn signal_velocity(ci: f64, cj: f64, dvdr: f64, r: f64, ctx: &LoopCtx) -> f64 {
-    signal_velocity_mu(ci, cj, approach_mu(dvdr, r, ctx), ctx)
-}
-
-/// [`signal_velocity`] for an already computed μ_ij ([`approach_mu`]).
 #[inline(always)]
 pub fn signal_velocity_mu(ci: f64, cj: f64, mu: f64, ctx: &LoopCtx) -> f64 {
     ci + cj - ctx.visc_beta * mu

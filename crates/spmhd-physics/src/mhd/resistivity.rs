@@ -68,7 +68,7 @@ pub trait ResistivityForm: Resistivity {
     fn switch(prm: &MhdParams, h: f64, grad_b: &Mat3, b_abs: f64) -> f64;
     /// The artificial pair coefficient K_ij (symmetric in i ↔ j). `m.alpha_ar` must hold the
     /// switch of both particles, and `m.v_alfven` their Alfvén speeds
-    /// ([`MhdFields::refresh_alfven_speed`]).
+    /// ([`refresh_alfven_speed`]).
     fn pair_coefficient(prm: &MhdParams, m: &MhdFields, p: &MhdPair, b_i: &Vec3, b_j: &Vec3, ctx: &LoopCtx) -> f64;
 }
 
@@ -121,6 +121,21 @@ impl ResistivityForm for Hopkins2016 {
         let f = 0.5 * (t.fwi_r + t.fwj_r) * t.r;
         ctx.a * ctx.a_factor_sound_speed * alpha * v_a * f * (inv_rho_mean * inv_rho_mean)
     }
+}
+
+/// Fills `m.v_alfven` (pair-loop scratch) with every particle's Alfvén speed
+/// v_A = sqrt(B²/(μ0 ρ)) from the B/ρ the force loop will read, for the Hopkins-2016
+/// coefficient: called after the gradient loop, where the vector potential sets B = ∇×A
+/// (docs/performance.md, session 15).
+pub fn refresh_alfven_speed(m: &mut MhdFields, rho: &[f64], mu_0: f64) {
+    use rayon::prelude::*;
+    m.v_alfven.resize(rho.len(), 0.0);
+    let inv_mu_0 = 1.0 / mu_0;
+    let b_over_rho = &m.b_over_rho;
+    m.v_alfven.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, va)| {
+        let b2 = (b_over_rho[i] * rho[i]).norm_squared();
+        *va = (b2 * (1.0 / rho[i]) * inv_mu_0).sqrt();
+    });
 }
 
 /// Physical-resistivity pair coefficient η (f_iW'_i + f_jW'_j)/(r ρ_i ρ_j) (notes §1.4 item 5).

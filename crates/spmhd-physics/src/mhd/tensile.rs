@@ -14,12 +14,24 @@
 //! physical variables and the correction, like the Maxwell stress, needs no explicit factor.
 
 use spmhd_core::config::TensileBeta;
-use spmhd_core::particles::Vec3;
+use spmhd_core::particles::{MhdFields, Vec3};
 
 /// Plasma β = 2μ0 P/B² (`f64::INFINITY` for B = 0: no correction where there is no field).
 #[inline(always)]
 pub fn plasma_beta(pressure: f64, b2: f64, mu_0: f64) -> f64 {
     if b2 > 0.0 { 2.0 * mu_0 * pressure / b2 } else { f64::INFINITY }
+}
+
+/// Fills `m.plasma_beta` (pair-loop scratch) with every particle's [`plasma_beta`] from the
+/// predicted B/ρ, ρ and P, once per step before the gradient loop, whose β_rms sum reads it
+/// for every neighbour instead of dividing per pair (docs/performance.md, session 15).
+pub fn refresh_plasma_beta(m: &mut MhdFields, rho: &[f64], pressure: &[f64], mu_0: f64) {
+    use rayon::prelude::*;
+    m.plasma_beta.resize(rho.len(), 0.0);
+    let b_over_rho = &m.b_over_rho;
+    m.plasma_beta.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, beta)| {
+        *beta = plasma_beta(pressure[i], (b_over_rho[i] * rho[i]).norm_squared(), mu_0);
+    });
 }
 
 /// The taper τ(β) of thesis eq. 2.37.

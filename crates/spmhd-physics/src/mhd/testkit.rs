@@ -85,8 +85,8 @@ impl Cloud {
 
     /// Gradient loop over every particle (all active), then `end_gradient`.
     pub fn gradient_loop<S: MhdScheme, K: Kernel>(&mut self, s: &S, ctx: &LoopCtx) {
-        self.mf.refresh_plasma_beta(&self.gas.rho, &self.gas.pressure, ctx.mu_0);
-        self.mf.refresh_alfven_speed(&self.gas.rho, ctx.mu_0);
+        // β of every particle for the β_rms sum, as the engine fills it before this loop.
+        crate::mhd::tensile::refresh_plasma_beta(&mut self.mf, &self.gas.rho, &self.gas.pressure, ctx.mu_0);
         let accs: Vec<S::Grad> = (0..self.gas.len())
             .into_par_iter()
             .map(|i| {
@@ -105,8 +105,8 @@ impl Cloud {
 
     /// Force loop over every particle (symmetric neighbour set), then `end_force`.
     pub fn force_loop<S: MhdScheme, K: Kernel>(&mut self, s: &S, ctx: &LoopCtx) -> Vec<(Vec3, f64)> {
-        self.mf.refresh_plasma_beta(&self.gas.rho, &self.gas.pressure, ctx.mu_0);
-        self.mf.refresh_alfven_speed(&self.gas.rho, ctx.mu_0);
+        // v_A of every particle for the Hopkins coefficient, as the engine fills it before this loop.
+        crate::mhd::resistivity::refresh_alfven_speed(&mut self.mf, &self.gas.rho, ctx.mu_0);
         let accs: Vec<S::Force> = (0..self.gas.len())
             .into_par_iter()
             .map(|i| {
