@@ -78,9 +78,15 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
             None => spmhd_physics::problems::TubeLattice::Bcc,
             Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
         };
-        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice };
+        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0) };
         opts.check(name).map_err(|e| {
-            let key = if e.contains("tube_lattice") { "InitialConditions:tube_lattice" } else { "InitialConditions:tube_width" };
+            let key = if e.contains("lattice_jitter") {
+                "InitialConditions:lattice_jitter"
+            } else if e.contains("tube_lattice") {
+                "InitialConditions:tube_lattice"
+            } else {
+                "InitialConditions:tube_width"
+            };
             ConfigError::Invalid { key: key.into(), reason: e }
         })?;
         let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| ConfigError::Invalid { key: "InitialConditions:problem".into(), reason: e })?;
@@ -97,6 +103,13 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         return Ok(scene);
     }
     let file = cfg.ics.file_name.clone().unwrap_or_default();
+    if cfg.ics.lattice_jitter.is_some_and(|j| j != 0.0) {
+        return Err(ConfigError::Invalid {
+            key: "InitialConditions:lattice_jitter".into(),
+            reason: format!("lattice_jitter moves the particles of a built-in problem, not those read from the IC file `{file}`; remove it, or displace the particles in the IC file"),
+        }
+        .into());
+    }
     // Cosmological runs read comoving positions, peculiar velocities and physical u and B at
     // `Cosmology:a_begin` (the IC file's Redshift is checked against it).
     let cosmo = cfg.cosmology.map(|c| spmhd_io::ics::IcCosmology { a_begin: c.a_begin, h: c.h });

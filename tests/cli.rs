@@ -202,6 +202,19 @@ fn missing_mandatory_keys_are_named() {
     fails(&["check-config", &cfg], d, &["InitialConditions:tube_width", "at least 4"]);
     let cfg = write(d, "thin-sedov.yml", &thin("4", "sedov"));
     fails(&["check-config", &cfg], d, &["InitialConditions:tube_width", "only to the shock tubes"]);
+    // The lattice jitter: accepted on a uniform-lattice problem, an error naming the key out
+    // of range, on another problem, or with an IC file.
+    let jit = |j: &str, problem: &str| SOD.replace("{ problem: sod, resolution: 8 }", &format!("{{ problem: {problem}, resolution: 8, lattice_jitter: {j} }}"));
+    let ot = |j: &str| format!("{}Schemes: {{ mhd: direct-induction }}\n{MHD}", jit(j, "orszag-tang").replace("CFL_condition: 0.1 }", "CFL_condition: 0.1, adiabatic_index: 1.6666666666666667 }"));
+    let cfg = write(d, "jit.yml", &ot("0.01"));
+    ok(&["check-config", &cfg], d);
+    let cfg = write(d, "jit-big.yml", &ot("0.7"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice_jitter", "[0, 0.5]"]);
+    let cfg = write(d, "jit-sod.yml", &jit("0.01", "sod"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice_jitter", "uniform-lattice problems"]);
+    write_ic(&d.join("jit.hdf5"), |_| {});
+    let cfg = write(d, "jit-file.yml", &ic_config("jit.hdf5", "").replace("periodic: 1 }", "periodic: 1, lattice_jitter: 0.01 }"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice_jitter", "IC file"]);
 }
 
 #[test]

@@ -366,6 +366,16 @@ pub struct InitialConditions {
     /// (a relaxed periodic glass, shrunk and tiled 2 × 2 × 2 for the dense state).
     #[serde(default)]
     pub tube_lattice: Option<String>,
+    /// Random displacement of the particles of the built-in uniform-lattice MHD problems
+    /// (`orszag-tang`, `mhd-blast`, `alfven`, `current-loop`, `monopole` and their `-vp`
+    /// forms), as a fraction of the mean interparticle spacing: each coordinate moves by a
+    /// uniform deviate in [−j, j] times the spacing (fixed seed, so runs repeat bit for bit),
+    /// and the fields are set at the moved positions. Default 0, the exact BCC lattice. A slab
+    /// made of aligned z-columns is a degenerate state of a 2-D flow that round-off alone
+    /// breaks (docs/validation.md, Orszag–Tang "Session 16"); a small seed makes that explicit.
+    /// Not a SWIFT key.
+    #[serde(default)]
+    pub lattice_jitter: Option<f64>,
     #[serde(default = "yes", deserialize_with = "flag")]
     pub periodic: bool,
     #[serde(default, deserialize_with = "flag")]

@@ -20,11 +20,41 @@ pub(crate) fn slab(resolution: usize, lz_target: f64) -> ([usize; 3], Vec3) {
 /// Nominal slab thickness of the Orszag–Tang, blast and rotor problems (SWIFT: 1 × 1 × 0.25).
 pub const SLAB_THICKNESS: f64 = 0.25;
 
-/// Uniform-density BCC slab/box helper: returns (positions, mass, domain).
-fn uniform(cells: [usize; 3], size: Vec3, rho: f64) -> (Vec<Vec3>, f64, Domain) {
-    let x = fill_box(LatticeKind::Bcc, cells, Vec3::zeros(), size);
-    let m = rho / number_density(LatticeKind::Bcc, cells, size);
-    (x, m, Domain::periodic(size))
+/// Uniform-density BCC slab/box helper: returns (positions, mass, domain), the positions moved
+/// by [`jitter_positions`] when `jitter` > 0 (the callers then set every field at the moved
+/// position).
+fn uniform(cells: [usize; 3], size: Vec3, rho: f64, jitter: f64) -> (Vec<Vec3>, f64, Domain) {
+    let mut x = fill_box(LatticeKind::Bcc, cells, Vec3::zeros(), size);
+    let n = number_density(LatticeKind::Bcc, cells, size);
+    let domain = Domain::periodic(size);
+    if jitter > 0.0 {
+        jitter_positions(&mut x, &domain, jitter * n.cbrt().recip(), JITTER_SEED);
+    }
+    (x, rho / n, domain)
+}
+
+/// Seed of [`jitter_positions`] for the built-in problems (fixed: a jittered set-up repeats bit
+/// for bit).
+pub const JITTER_SEED: u64 = 0x6a69_7474_6572; // "jitter"
+
+/// Moves every position by an independent uniform deviate in [−`amplitude`, `amplitude`] per
+/// axis (from one seeded stream, in particle order) and wraps it into the periodic `domain`.
+///
+/// Why: a 2-D flow on a slab of aligned BCC z-columns is a degenerate discrete state. The columns
+/// stay aligned to round-off, and out-of-plane motion grows from round-off by about three
+/// decades per 0.1 time units in the Orszag–Tang shear at 70,304 particles, whether or not the
+/// field is on. So the moment the lattice becomes 3-D, and the errors that follow, depend on
+/// the arithmetic precision. A seed far above round-off makes that moment a property of the
+/// set-up (docs/validation.md, Orszag–Tang "Session 16"). Masses are unchanged, so the mean
+/// density is exact and the local one fluctuates at O(`amplitude`/spacing).
+pub fn jitter_positions(x: &mut [Vec3], domain: &Domain, amplitude: f64, seed: u64) {
+    let mut rng = crate::ics::rng::Rng::new(seed);
+    for p in x.iter_mut() {
+        for k in 0..3 {
+            p[k] += amplitude * rng.range(-1.0, 1.0);
+        }
+        domain.wrap(p);
+    }
 }
 
 /// In-plane offset from (cx, cy) with the minimum-image convention (z component zero).
@@ -93,12 +123,18 @@ pub fn alfven_state(x: &Vec3, t: f64) -> (Vec3, Vec3) {
 /// `resolution` = particles per unit length (BCC cells along x: the even integer nearest
 /// 3 res / 2^{1/3}, half as many along y and z — cubic cells, exact box).
 pub fn alfven(resolution: usize) -> Scene {
+    alfven_with(resolution, 0.0)
+}
+
+/// [`alfven`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
+/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
+pub fn alfven_with(resolution: usize, jitter: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 0.1);
     let cx = 2 * ((ALFVEN_BOX[0] * resolution as f64 / (2.0 * 2f64.cbrt())).round() as usize).max(4);
     let cells = [cx, cx / 2, cx / 2];
     let size = Vec3::from(ALFVEN_BOX);
-    let (x, m, domain) = uniform(cells, size, rho);
+    let (x, m, domain) = uniform(cells, size, rho, jitter);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let (v, bf) = alfven_state(&pos, 0.0);
@@ -126,12 +162,18 @@ pub fn alfven_vector_potential(x: &Vec3, t: f64) -> Vec3 {
 /// B = B0 (−sin 2πy, sin 4πx, 0), B0 = 1/√(4π); t_end = 1 (standard cuts at t = 0.5,
 /// y = 0.3125). Initial energies per unit area: E_kin = ρ0/2, E_mag = 1/(8π), E_th = P0/(γ−1).
 pub fn orszag_tang(resolution: usize) -> Scene {
+    orszag_tang_with(resolution, 0.0)
+}
+
+/// [`orszag_tang`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
+/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
+pub fn orszag_tang_with(resolution: usize, jitter: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let rho = 25.0 / (36.0 * PI);
     let p = 5.0 / (12.0 * PI);
     let b0 = 1.0 / (4.0 * PI).sqrt();
     let (cells, size) = slab(resolution, SLAB_THICKNESS);
-    let (x, m, domain) = uniform(cells, size, rho);
+    let (x, m, domain) = uniform(cells, size, rho, jitter);
     let tau = 2.0 * PI;
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
@@ -200,13 +242,19 @@ pub fn current_loop_centre(t: f64) -> (f64, f64) {
 ///
 /// [`set_vector_potential`]: super::set_vector_potential
 pub fn current_loop(resolution: usize) -> Scene {
+    current_loop_with(resolution, 0.0)
+}
+
+/// [`current_loop`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
+/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
+pub fn current_loop_with(resolution: usize, jitter: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 1.0);
     let c = bcc_cells_per_unit(resolution as f64, 8);
     let kz = ((SLAB_THICKNESS * c as f64).round() as usize).max(super::hydro::THIN_SLAB_CELLS);
     let cells = [2 * c, c, kz];
     let size = Vec3::new(CURRENT_LOOP_BOX[0], CURRENT_LOOP_BOX[1], kz as f64 / c as f64);
-    let (x, m, domain) = uniform(cells, size, rho);
+    let (x, m, domain) = uniform(cells, size, rho, jitter);
     let v = Vec3::new(CURRENT_LOOP_V[0], CURRENT_LOOP_V[1], 0.0);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
@@ -226,12 +274,18 @@ pub fn current_loop(resolution: usize) -> Scene {
 /// inside), v = 0, γ = 5/3, periodic slab [0,1)² × [0, Lz ≈ 0.25), t_end = 0.2. (Phantom's
 /// mhdblast is the stronger-field 3-D cousin: P 100/1, |B| = 10, r < 0.125, γ = 1.4.)
 pub fn mhd_blast(resolution: usize) -> Scene {
+    mhd_blast_with(resolution, 0.0)
+}
+
+/// [`mhd_blast`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
+/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
+pub fn mhd_blast_with(resolution: usize, jitter: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let rho = 1.0;
     let (p_in, p_out, r0) = (10.0, 0.1, 0.1);
     let bf = Vec3::new(1.0, 1.0, 0.0) / 2f64.sqrt();
     let (cells, size) = slab(resolution, SLAB_THICKNESS);
-    let (x, m, domain) = uniform(cells, size, rho);
+    let (x, m, domain) = uniform(cells, size, rho, jitter);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let r = planar_offset(&domain, &pos, 0.5, 0.5).norm();
@@ -315,11 +369,17 @@ pub fn monopole_field(domain: &Domain, x: &Vec3) -> Vec3 {
 /// its start. Run with artificial resistivity off to test pure cleaning (h|∇·B|/|B| decay).
 /// `resolution` = particles per unit length (BCC cells = round(2 res / 2^{1/3}), ≥ 8).
 pub fn monopole(resolution: usize) -> Scene {
+    monopole_with(resolution, 0.0)
+}
+
+/// [`monopole`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
+/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
+pub fn monopole_with(resolution: usize, jitter: f64) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 6.0);
     let c = ((2.0 * resolution as f64 / 2f64.cbrt()).round() as usize).max(8);
     let size = Vec3::new(2.0, 2.0, 2.0);
-    let (x, m, domain) = uniform([c, c, c], size, rho);
+    let (x, m, domain) = uniform([c, c, c], size, rho, jitter);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let bf = monopole_field(&domain, &pos);

@@ -236,7 +236,7 @@ pub const COSMO_PROBLEMS: &[ProblemInfo] = &[ProblemInfo {
 
 /// Geometry options of the built-in problems beyond the resolution
 /// (`InitialConditions:` keys).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ProblemOptions {
     /// Section of the shock tubes (`sod`, `brio-wu`) in sparse BCC cells
     /// (`InitialConditions:tube_width`); `None` = ≈ 1/8 of the tube length, at least 4.
@@ -244,7 +244,19 @@ pub struct ProblemOptions {
     /// Particle arrangement of the shock tubes (`InitialConditions:tube_lattice`: `bcc`, the
     /// default, or `glass`).
     pub tube_lattice: TubeLattice,
+    /// Random displacement of the uniform-lattice MHD problems ([`JITTER_PROBLEMS`]) in units
+    /// of the mean interparticle spacing (`InitialConditions:lattice_jitter`; 0 = the exact
+    /// lattice). See `mhd::jitter_positions`.
+    pub lattice_jitter: f64,
 }
+
+/// The problems built on the uniform BCC lattice of `mhd::uniform`, which take
+/// `InitialConditions:lattice_jitter`.
+pub const JITTER_PROBLEMS: &[&str] = &["alfven", "alfven-vp", "orszag-tang", "orszag-tang-vp", "current-loop", "mhd-blast", "monopole"];
+
+/// Largest accepted `lattice_jitter`: a displacement of half a spacing per axis already
+/// destroys the lattice, and beyond it particles could swap places.
+pub const MAX_LATTICE_JITTER: f64 = 0.5;
 
 /// Builds the named problem at `resolution` (see the module docs; per-problem details in
 /// [`PROBLEMS`]). Unknown names give an error listing every problem and the closest match.
@@ -259,6 +271,18 @@ impl ProblemOptions {
         let key = name.trim().to_ascii_lowercase().replace('_', "-");
         if self.tube_lattice != TubeLattice::Bcc && !matches!(key.as_str(), "sod" | "brio-wu") {
             return Err(format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice"));
+        }
+        let j = self.lattice_jitter;
+        if !(j.is_finite() && (0.0..=MAX_LATTICE_JITTER).contains(&j)) {
+            return Err(format!(
+                "lattice_jitter = {j} is not a fraction of the spacing in [0, {MAX_LATTICE_JITTER}]; use e.g. 0.01 (1 % of the mean interparticle spacing) or 0 for the exact lattice"
+            ));
+        }
+        if j > 0.0 && !JITTER_PROBLEMS.contains(&key.as_str()) {
+            return Err(format!(
+                "lattice_jitter applies only to the uniform-lattice problems ({}), not to '{name}'; remove InitialConditions:lattice_jitter",
+                JITTER_PROBLEMS.join(", ")
+            ));
         }
         if let Some(w) = self.tube_width {
             if !matches!(key.as_str(), "sod" | "brio-wu") {
@@ -288,12 +312,12 @@ pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Resul
         "noh" => noh(resolution),
         "gresho" => gresho(resolution),
         "brio-wu" => brio_wu_tube(resolution, opts.tube_width, opts.tube_lattice),
-        "alfven" | "alfven-vp" => alfven(resolution),
-        "orszag-tang" | "orszag-tang-vp" => orszag_tang(resolution),
-        "current-loop" => current_loop(resolution),
-        "mhd-blast" => mhd_blast(resolution),
+        "alfven" | "alfven-vp" => mhd::alfven_with(resolution, opts.lattice_jitter),
+        "orszag-tang" | "orszag-tang-vp" => mhd::orszag_tang_with(resolution, opts.lattice_jitter),
+        "current-loop" => mhd::current_loop_with(resolution, opts.lattice_jitter),
+        "mhd-blast" => mhd::mhd_blast_with(resolution, opts.lattice_jitter),
         "rotor" => rotor(resolution),
-        "monopole" => monopole(resolution),
+        "monopole" => mhd::monopole_with(resolution, opts.lattice_jitter),
         "thesis-monopole" => thesis_monopole(resolution),
         "density-contrast" => density_contrast(2.0, true, resolution),
         "density-contrast-spacing" => density_contrast(2.0, false, resolution),

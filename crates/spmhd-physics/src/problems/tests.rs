@@ -262,7 +262,7 @@ fn thin_shock_tubes_keep_the_states_and_shrink_the_section() {
 fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density() {
     // `tube_lattice: glass`: the sparse region is one periodic glass, the dense one the same
     // glass shrunk by 2 and tiled 2 x 2 x 2, so equal masses give exactly rho 1 / 0.125.
-    let opts = ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass };
+    let opts = ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() };
     let s = build_with("sod", 96, &opts).unwrap();
     let bcc = build_with("sod", 96, &ProblemOptions { tube_width: Some(4), ..Default::default() }).unwrap();
     assert_eq!(s.domain.size, bcc.domain.size, "same tube as the lattice version");
@@ -286,11 +286,68 @@ fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density
     let smin = min_periodic_spacing(&xd, s.domain.size, a_mean);
     assert!(smin > 0.5 * a_mean, "min spacing {smin} vs mean {a_mean}");
     // Brio–Wu takes it too; other problems and bad names are errors naming the key.
-    assert!(build_with("brio-wu", 48, &ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass }).is_ok());
-    let e = build_with("sedov", 16, &ProblemOptions { tube_width: None, tube_lattice: TubeLattice::Glass }).unwrap_err();
+    assert!(build_with("brio-wu", 48, &ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() }).is_ok());
+    let e = build_with("sedov", 16, &ProblemOptions { tube_width: None, tube_lattice: TubeLattice::Glass, ..Default::default() }).unwrap_err();
     assert!(e.contains("InitialConditions:tube_lattice"), "{e}");
     let e = TubeLattice::parse("glas").unwrap_err();
     assert!(e.contains("bcc") && e.contains("glass"), "{e}");
+}
+
+/// `InitialConditions:lattice_jitter`: every particle of the Orszag–Tang slab moves by at most
+/// j × spacing per axis (the bound is reached: the maximum over 3 N deviates lies within 1 % of
+/// it), the per-axis RMS is that of a uniform deviate, j/√3 (±5 %: 3 N = 18,432 samples give a
+/// relative standard error of 0.4 %), the state is set at the moved positions exactly, the
+/// build repeats bit for bit, and j = 0 is the lattice itself.
+#[test]
+fn lattice_jitter_moves_particles_within_the_amplitude_and_sets_the_state_there() {
+    let res = 16;
+    let lattice = orszag_tang(res);
+    assert_eq!(orszag_tang_with(res, 0.0).particles.gas.x, lattice.particles.gas.x);
+    let j = 0.05;
+    let opts = ProblemOptions { lattice_jitter: j, ..Default::default() };
+    let moved = build_with("orszag-tang", res, &opts).unwrap();
+    let again = build_with("orszag-tang", res, &opts).unwrap();
+    assert_eq!(moved.particles.gas.x, again.particles.gas.x, "a jittered build must repeat");
+    let (g0, g) = (&lattice.particles.gas, &moved.particles.gas);
+    assert_eq!(g.len(), g0.len());
+    assert_eq!(g.mass, g0.mass, "masses stay those of the lattice");
+    let spacing = (volume(&lattice) / g0.len() as f64).cbrt();
+    let bound = j * spacing;
+    let (mut max, mut sum2) = (0.0f64, 0.0);
+    let b0 = 1.0 / (4.0 * PI).sqrt();
+    for i in 0..g.len() {
+        let d = moved.domain.separation(&g.x[i], &g0.x[i]);
+        for k in 0..3 {
+            assert!(d[k].abs() <= bound * (1.0 + 1e-12), "particle {i} moved {} > {bound}", d[k]);
+            assert!((0.0..moved.domain.size[k]).contains(&g.x[i][k]), "particle {i} left the box");
+            max = max.max(d[k].abs());
+            sum2 += d[k] * d[k];
+        }
+        let (x, y) = (g.x[i][0], g.x[i][1]);
+        let v = Vec3::new(-(2.0 * PI * y).sin(), (2.0 * PI * x).sin(), 0.0);
+        let b = Vec3::new(-(2.0 * PI * y).sin(), (4.0 * PI * x).sin(), 0.0) * b0;
+        assert_eq!(g.v[i], v, "velocity of {i} not set at its moved position");
+        assert_eq!(moved.b_initial.as_ref().unwrap()[i], b, "B of {i} not set at its moved position");
+    }
+    assert!(max > 0.99 * bound, "largest displacement {max} vs bound {bound}");
+    let rms = (sum2 / (3 * g.len()) as f64).sqrt();
+    assert!((rms / (bound / 3f64.sqrt()) - 1.0).abs() < 0.05, "rms {rms} vs {}", bound / 3f64.sqrt());
+}
+
+/// `lattice_jitter` outside [0, 0.5], not finite, or on a problem that is not built on the
+/// uniform lattice is an error naming the key.
+#[test]
+fn lattice_jitter_is_checked() {
+    for bad in [-0.01, 0.6, f64::NAN, f64::INFINITY] {
+        let e = build_with("orszag-tang", 16, &ProblemOptions { lattice_jitter: bad, ..Default::default() }).unwrap_err();
+        assert!(e.contains("lattice_jitter"), "{e}");
+    }
+    let e = build_with("sod", 48, &ProblemOptions { lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
+    assert!(e.contains("lattice_jitter") && e.contains("orszag-tang"), "{e}");
+    assert!(build_with("sod", 48, &ProblemOptions::default()).is_ok());
+    for name in JITTER_PROBLEMS {
+        assert!(build_with(name, 16, &ProblemOptions { lattice_jitter: 0.01, ..Default::default() }).is_ok(), "{name}");
+    }
 }
 
 #[test]
