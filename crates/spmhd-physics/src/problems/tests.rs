@@ -295,8 +295,9 @@ fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density
 
 /// `InitialConditions:lattice_jitter`: every particle of the Orszag–Tang slab moves by at most
 /// j × spacing per axis (the bound is reached: the maximum over 3 N deviates lies within 1 % of
-/// it), the per-axis RMS is that of a uniform deviate, j/√3 (±5 %: 3 N = 18,432 samples give a
-/// relative standard error of 0.4 %), the state is set at the moved positions exactly, the
+/// it), the per-axis RMS is that of a uniform deviate, j/√3 (±5 %: the 3 N = 6,084 samples of
+/// the 2,028-particle slab give a relative standard error of 0.6 %), the state is set at the
+/// moved positions exactly, the
 /// build repeats bit for bit, and j = 0 is the lattice itself.
 #[test]
 fn lattice_jitter_moves_particles_within_the_amplitude_and_sets_the_state_there() {
