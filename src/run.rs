@@ -78,10 +78,16 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
             None => spmhd_physics::problems::TubeLattice::Bcc,
             Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
         };
-        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0) };
+        let glass = match cfg.ics.lattice.as_deref() {
+            None => false,
+            Some(s) => spmhd_physics::problems::parse_uniform_lattice(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
+        };
+        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), glass };
         opts.check(name).map_err(|e| {
             let key = if e.contains("lattice_jitter") {
                 "InitialConditions:lattice_jitter"
+            } else if e.starts_with("lattice: glass") {
+                "InitialConditions:lattice"
             } else if e.contains("tube_lattice") {
                 "InitialConditions:tube_lattice"
             } else {
@@ -103,6 +109,13 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         return Ok(scene);
     }
     let file = cfg.ics.file_name.clone().unwrap_or_default();
+    if cfg.ics.lattice.is_some() {
+        return Err(ConfigError::Invalid {
+            key: "InitialConditions:lattice".into(),
+            reason: format!("lattice chooses the particle arrangement of a built-in problem, not of the IC file `{file}`; remove it (the file's positions are used as they are)"),
+        }
+        .into());
+    }
     if cfg.ics.lattice_jitter.is_some_and(|j| j != 0.0) {
         return Err(ConfigError::Invalid {
             key: "InitialConditions:lattice_jitter".into(),

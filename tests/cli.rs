@@ -215,6 +215,19 @@ fn missing_mandatory_keys_are_named() {
     write_ic(&d.join("jit.hdf5"), |_| {});
     let cfg = write(d, "jit-file.yml", &ic_config("jit.hdf5", "").replace("periodic: 1 }", "periodic: 1, lattice_jitter: 0.01 }"));
     fails(&["check-config", &cfg], d, &["InitialConditions:lattice_jitter", "IC file"]);
+    // The glass arrangement: accepted on a uniform-box problem; an unknown word, a shock tube
+    // (which takes tube_lattice), glass with a jitter, or an IC file is an error naming the key.
+    let lat = |l: &str| ot("0").replace("lattice_jitter: 0", &format!("lattice: {l}"));
+    let cfg = write(d, "glass.yml", &lat("glass"));
+    ok(&["check-config", &cfg], d);
+    let cfg = write(d, "glas.yml", &lat("glas"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice", "`bcc`"]);
+    let cfg = write(d, "glass-jit.yml", &ot("0.01").replace("lattice_jitter: 0.01", "lattice_jitter: 0.01, lattice: glass"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice_jitter", "glass"]);
+    let cfg = write(d, "glass-sod.yml", &SOD.replace("{ problem: sod, resolution: 8 }", "{ problem: sod, resolution: 8, lattice: glass }"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice", "tube_lattice"]);
+    let cfg = write(d, "glass-file.yml", &ic_config("jit.hdf5", "").replace("periodic: 1 }", "periodic: 1, lattice: glass }"));
+    fails(&["check-config", &cfg], d, &["InitialConditions:lattice", "IC file"]);
 }
 
 #[test]

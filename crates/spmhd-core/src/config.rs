@@ -376,6 +376,12 @@ pub struct InitialConditions {
     /// Not a SWIFT key.
     #[serde(default)]
     pub lattice_jitter: Option<f64>,
+    /// Particle arrangement of the same uniform-box MHD problems: `bcc` (default, the BCC
+    /// lattice) or `glass` (a relaxed periodic glass with the lattice's number density, as
+    /// SWIFT's `OrszagTangVortex`, `Monopole` and other MHD examples start from glass cubes).
+    /// The shock tubes take `tube_lattice` instead. Not a SWIFT key.
+    #[serde(default)]
+    pub lattice: Option<String>,
     #[serde(default = "yes", deserialize_with = "flag")]
     pub periodic: bool,
     #[serde(default, deserialize_with = "flag")]

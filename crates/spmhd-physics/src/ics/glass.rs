@@ -89,7 +89,13 @@ pub fn glass(n_side: usize, size: Vec3, seed: u64) -> Glass {
 
 /// [`glass`] with explicit options.
 pub fn glass_with(n_side: usize, size: Vec3, seed: u64, opt: &GlassOptions) -> Glass {
-    let cells = glass_counts(n_side, size);
+    glass_of_counts(glass_counts(n_side, size), size, seed, opt)
+}
+
+/// Relaxed glass of `cells[0] × cells[1] × cells[2]` particles (one stratified random start
+/// point per cell of that grid) in the periodic box `[0, size)`: [`glass_with`] with the
+/// per-axis counts given instead of derived from the count along x.
+pub fn glass_of_counts(cells: [usize; 3], size: Vec3, seed: u64, opt: &GlassOptions) -> Glass {
     let n = cells[0] * cells[1] * cells[2];
     let domain = Domain::periodic(size);
     let volume = size[0] * size[1] * size[2];

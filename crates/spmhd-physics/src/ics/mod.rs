@@ -15,7 +15,7 @@ pub mod lattice;
 pub mod power_spectrum;
 pub mod rng;
 
-pub use glass::{density_scatter, glass, glass_with, Glass, GlassOptions, GLASS_ETA};
+pub use glass::{density_scatter, glass, glass_of_counts, glass_with, Glass, GlassOptions, GLASS_ETA};
 pub use lattice::{bcc_cell_for_resolution, bcc_lattice, cubic_lattice, fill_box, lattice_cells, LatticeKind};
 pub use rng::Rng;
 pub use cosmo::{cosmo_box, cosmo_box_with_info, CosmoBoxInfo, CosmoBoxParams, FieldKind, GasLayout, LinearField};

@@ -405,6 +405,52 @@ fn mhd_maxwell_stress_conserves_momentum() {
     assert!(p.norm() < 1e-13 * scale);
 }
 
+/// Ideal SPMHD conserves total energy pair by pair (Price 2012 §4.6): with the tensile
+/// correction, cleaning and resistivity off, the Maxwell-stress acceleration and the direct
+/// induction of B/ρ are conjugate, so
+/// Σ_i m_i [v_i·a_mag,i + B_i·d(B/ρ)_i/dt/μ0 + B_i²/(2μ0ρ_i²) dρ_i/dt] = 0 to round-off, with
+/// dρ_i/dt = f_i Σ_j m_j v_ij·∇_iW_ij(h_i) the rate of the summation density. The random set
+/// has unrelated h, ρ, f, v and B per particle, so the identity cannot hold by symmetry of the
+/// data. With β̂ = 1 the correction's force −β̂ B_i(∇·B)_i is not conjugate to anything, and the
+/// sum moves by a finite amount: the test checks that too, so it can fail.
+#[test]
+fn mhd_ideal_force_and_induction_conserve_energy() {
+    fn one(monopole_subtraction: f64) -> (f64, f64) {
+        let mut set = random_set(1500, 11);
+        let mu0 = 1.3;
+        let ctx = LoopCtx::static_box(5.0 / 3.0, mu0, RandomKernel::GAMMA[2], 3.0, 0.1);
+        let mut prm = params();
+        prm.monopole_subtraction = monopole_subtraction;
+        let s = DirectInduction::<AntiSymmetric, NoCleaning, NoResistivity>::from_params(prm, RandomKernel::w0_3(1.0));
+        let out = run(&mut set, &s, &ctx);
+        let c = &set.cloud;
+        let (mut e, mut scale) = (0.0, 0.0);
+        for i in 0..set.x.len() {
+            let mut drho_dt = 0.0;
+            c.for_each_ngb(i, true, |j, dx| {
+                let p = make_pair::<RandomKernel>(&c.gas, i, j, dx);
+                drho_dt += p.terms.m_j * p.dv.dot(&dx) * p.terms.fwi_r;
+            });
+            let m = c.gas.mass[i];
+            let b = c.b(i);
+            let terms = [
+                m * c.gas.v[i].dot(&out[i].0),
+                m * b.dot(&c.mf.db_over_rho_dt[i]) / mu0,
+                m * b.norm_squared() / (2.0 * mu0 * c.gas.rho[i] * c.gas.rho[i]) * drho_dt,
+                m * out[i].1,
+            ];
+            e += terms.iter().sum::<f64>();
+            scale += terms.iter().map(|t| t.abs()).sum::<f64>();
+        }
+        println!("ideal MHD energy, monopole_subtraction = {monopole_subtraction}: dE/dt = {e:.3e} of scale {scale:.3e}");
+        (e, scale)
+    }
+    let (e, scale) = one(0.0);
+    assert!(scale > 0.0 && e.abs() < 1e-12 * scale, "ideal SPMHD must conserve energy: {e} of {scale}");
+    let (e1, scale1) = one(1.0);
+    assert!(e1.abs() > 1e-6 * scale1, "the tensile correction should not conserve energy: {e1} of {scale1}");
+}
+
 /// Hyperbolic cleaning through the hooks: with v = 0, no parabolic/∇·v/Hubble term,
 /// d/dt Σ m [B²/(2μ0ρ) + (ψ/c_h)²/(2μ0ρ)] = Σ m/μ0 [B·d(B/ρ)/dt + (ψ/c_h)/ρ d(ψ/c_h)/dt] = 0.
 #[test]

@@ -20,15 +20,50 @@ pub(crate) fn slab(resolution: usize, lz_target: f64) -> ([usize; 3], Vec3) {
 /// Nominal slab thickness of the Orszag–Tang, blast and rotor problems (SWIFT: 1 × 1 × 0.25).
 pub const SLAB_THICKNESS: f64 = 0.25;
 
-/// Uniform-density BCC slab/box helper: returns (positions, mass, domain), the positions moved
-/// by [`jitter_positions`] when `jitter` > 0 (the callers then set every field at the moved
-/// position).
-fn uniform(cells: [usize; 3], size: Vec3, rho: f64, jitter: f64) -> (Vec<Vec3>, f64, Domain) {
-    let mut x = fill_box(LatticeKind::Bcc, cells, Vec3::zeros(), size);
-    let n = number_density(LatticeKind::Bcc, cells, size);
+/// Particle arrangement of the uniform-box MHD problems (`InitialConditions:lattice` and
+/// `lattice_jitter`): the BCC lattice, optionally moved by [`jitter_positions`], or a relaxed
+/// periodic glass ([`crate::ics::glass`]) with the lattice's number density.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Layout {
+    /// Glass instead of the BCC lattice.
+    pub glass: bool,
+    /// Displacement amplitude in units of the mean spacing (BCC only; 0 = the exact lattice).
+    pub jitter: f64,
+}
+
+impl Layout {
+    /// The exact BCC lattice.
+    pub const LATTICE: Layout = Layout { glass: false, jitter: 0.0 };
+    /// The BCC lattice moved by [`jitter_positions`] with amplitude `jitter` spacings.
+    pub fn jittered(jitter: f64) -> Self {
+        Self { glass: false, jitter }
+    }
+    /// The relaxed glass.
+    pub const GLASS: Layout = Layout { glass: true, jitter: 0.0 };
+}
+
+/// Seed of the glass of the uniform-box problems (fixed: a glass set-up repeats bit for bit,
+/// whatever the thread count; see [`crate::ics::glass`]).
+pub const UNIFORM_GLASS_SEED: u64 = 0x676c_6173_73; // "glass"
+
+/// Uniform-density slab/box helper: returns (positions, mass, domain) for the box `size` that
+/// `cells` BCC cells tile exactly. With [`Layout::glass`] the positions are a relaxed glass of
+/// `round(2^{1/3} cells_k)` particles along each axis k (the lattice's 2 Π cells_k sites to the
+/// rounding of each count; at Orszag–Tang res 66, 69,696 against 70,304; SWIFT's examples
+/// start from glass cubes, swift-mhd-notes §3); otherwise the BCC lattice, moved by [`jitter_positions`]
+/// when `jitter` > 0. The mass is ρ V / N for the actual count N, so the mean density is
+/// exact. The callers set every field at the returned positions.
+fn uniform(cells: [usize; 3], size: Vec3, rho: f64, layout: Layout) -> (Vec<Vec3>, f64, Domain) {
     let domain = Domain::periodic(size);
-    if jitter > 0.0 {
-        jitter_positions(&mut x, &domain, jitter * n.cbrt().recip(), JITTER_SEED);
+    let mut x = if layout.glass {
+        let counts = cells.map(|c| ((2f64.cbrt() * c as f64).round() as usize).max(1));
+        crate::ics::glass::glass_of_counts(counts, size, UNIFORM_GLASS_SEED, &Default::default()).positions
+    } else {
+        fill_box(LatticeKind::Bcc, cells, Vec3::zeros(), size)
+    };
+    let n = x.len() as f64 / (size[0] * size[1] * size[2]);
+    if layout.jitter > 0.0 {
+        jitter_positions(&mut x, &domain, layout.jitter * n.cbrt().recip(), JITTER_SEED);
     }
     (x, rho / n, domain)
 }
@@ -123,18 +158,19 @@ pub fn alfven_state(x: &Vec3, t: f64) -> (Vec3, Vec3) {
 /// `resolution` = particles per unit length (BCC cells along x: the even integer nearest
 /// 3 res / 2^{1/3}, half as many along y and z — cubic cells, exact box).
 pub fn alfven(resolution: usize) -> Scene {
-    alfven_with(resolution, 0.0)
+    alfven_with(resolution, Layout::LATTICE)
 }
 
-/// [`alfven`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
-/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
-pub fn alfven_with(resolution: usize, jitter: f64) -> Scene {
+/// [`alfven`] on the particle arrangement `layout` ([`Layout`]: the BCC lattice, jittered by
+/// `InitialConditions:lattice_jitter`, or a glass, `InitialConditions:lattice: glass`); the
+/// fields are set at the particle positions.
+pub fn alfven_with(resolution: usize, layout: Layout) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 0.1);
     let cx = 2 * ((ALFVEN_BOX[0] * resolution as f64 / (2.0 * 2f64.cbrt())).round() as usize).max(4);
     let cells = [cx, cx / 2, cx / 2];
     let size = Vec3::from(ALFVEN_BOX);
-    let (x, m, domain) = uniform(cells, size, rho, jitter);
+    let (x, m, domain) = uniform(cells, size, rho, layout);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let (v, bf) = alfven_state(&pos, 0.0);
@@ -162,18 +198,19 @@ pub fn alfven_vector_potential(x: &Vec3, t: f64) -> Vec3 {
 /// B = B0 (−sin 2πy, sin 4πx, 0), B0 = 1/√(4π); t_end = 1 (standard cuts at t = 0.5,
 /// y = 0.3125). Initial energies per unit area: E_kin = ρ0/2, E_mag = 1/(8π), E_th = P0/(γ−1).
 pub fn orszag_tang(resolution: usize) -> Scene {
-    orszag_tang_with(resolution, 0.0)
+    orszag_tang_with(resolution, Layout::LATTICE)
 }
 
-/// [`orszag_tang`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
-/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
-pub fn orszag_tang_with(resolution: usize, jitter: f64) -> Scene {
+/// [`orszag_tang`] on the particle arrangement `layout` ([`Layout`]: the BCC lattice, jittered by
+/// `InitialConditions:lattice_jitter`, or a glass, `InitialConditions:lattice: glass`); the
+/// fields are set at the particle positions.
+pub fn orszag_tang_with(resolution: usize, layout: Layout) -> Scene {
     let gamma = 5.0 / 3.0;
     let rho = 25.0 / (36.0 * PI);
     let p = 5.0 / (12.0 * PI);
     let b0 = 1.0 / (4.0 * PI).sqrt();
     let (cells, size) = slab(resolution, SLAB_THICKNESS);
-    let (x, m, domain) = uniform(cells, size, rho, jitter);
+    let (x, m, domain) = uniform(cells, size, rho, layout);
     let tau = 2.0 * PI;
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
@@ -242,19 +279,20 @@ pub fn current_loop_centre(t: f64) -> (f64, f64) {
 ///
 /// [`set_vector_potential`]: super::set_vector_potential
 pub fn current_loop(resolution: usize) -> Scene {
-    current_loop_with(resolution, 0.0)
+    current_loop_with(resolution, Layout::LATTICE)
 }
 
-/// [`current_loop`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
-/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
-pub fn current_loop_with(resolution: usize, jitter: f64) -> Scene {
+/// [`current_loop`] on the particle arrangement `layout` ([`Layout`]: the BCC lattice, jittered by
+/// `InitialConditions:lattice_jitter`, or a glass, `InitialConditions:lattice: glass`); the
+/// fields are set at the particle positions.
+pub fn current_loop_with(resolution: usize, layout: Layout) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 1.0);
     let c = bcc_cells_per_unit(resolution as f64, 8);
     let kz = ((SLAB_THICKNESS * c as f64).round() as usize).max(super::hydro::THIN_SLAB_CELLS);
     let cells = [2 * c, c, kz];
     let size = Vec3::new(CURRENT_LOOP_BOX[0], CURRENT_LOOP_BOX[1], kz as f64 / c as f64);
-    let (x, m, domain) = uniform(cells, size, rho, jitter);
+    let (x, m, domain) = uniform(cells, size, rho, layout);
     let v = Vec3::new(CURRENT_LOOP_V[0], CURRENT_LOOP_V[1], 0.0);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
@@ -274,18 +312,19 @@ pub fn current_loop_with(resolution: usize, jitter: f64) -> Scene {
 /// inside), v = 0, γ = 5/3, periodic slab [0,1)² × [0, Lz ≈ 0.25), t_end = 0.2. (Phantom's
 /// mhdblast is the stronger-field 3-D cousin: P 100/1, |B| = 10, r < 0.125, γ = 1.4.)
 pub fn mhd_blast(resolution: usize) -> Scene {
-    mhd_blast_with(resolution, 0.0)
+    mhd_blast_with(resolution, Layout::LATTICE)
 }
 
-/// [`mhd_blast`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
-/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
-pub fn mhd_blast_with(resolution: usize, jitter: f64) -> Scene {
+/// [`mhd_blast`] on the particle arrangement `layout` ([`Layout`]: the BCC lattice, jittered by
+/// `InitialConditions:lattice_jitter`, or a glass, `InitialConditions:lattice: glass`); the
+/// fields are set at the particle positions.
+pub fn mhd_blast_with(resolution: usize, layout: Layout) -> Scene {
     let gamma = 5.0 / 3.0;
     let rho = 1.0;
     let (p_in, p_out, r0) = (10.0, 0.1, 0.1);
     let bf = Vec3::new(1.0, 1.0, 0.0) / 2f64.sqrt();
     let (cells, size) = slab(resolution, SLAB_THICKNESS);
-    let (x, m, domain) = uniform(cells, size, rho, jitter);
+    let (x, m, domain) = uniform(cells, size, rho, layout);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let r = planar_offset(&domain, &pos, 0.5, 0.5).norm();
@@ -369,17 +408,18 @@ pub fn monopole_field(domain: &Domain, x: &Vec3) -> Vec3 {
 /// its start. Run with artificial resistivity off to test pure cleaning (h|∇·B|/|B| decay).
 /// `resolution` = particles per unit length (BCC cells = round(2 res / 2^{1/3}), ≥ 8).
 pub fn monopole(resolution: usize) -> Scene {
-    monopole_with(resolution, 0.0)
+    monopole_with(resolution, Layout::LATTICE)
 }
 
-/// [`monopole`] with the particles moved by [`jitter_positions`] (`jitter` in units of the mean
-/// spacing, `InitialConditions:lattice_jitter`); the fields are set at the moved positions.
-pub fn monopole_with(resolution: usize, jitter: f64) -> Scene {
+/// [`monopole`] on the particle arrangement `layout` ([`Layout`]: the BCC lattice, jittered by
+/// `InitialConditions:lattice_jitter`, or a glass, `InitialConditions:lattice: glass`); the
+/// fields are set at the particle positions.
+pub fn monopole_with(resolution: usize, layout: Layout) -> Scene {
     let gamma = 5.0 / 3.0;
     let (rho, p) = (1.0, 6.0);
     let c = ((2.0 * resolution as f64 / 2f64.cbrt()).round() as usize).max(8);
     let size = Vec3::new(2.0, 2.0, 2.0);
-    let (x, m, domain) = uniform([c, c, c], size, rho, jitter);
+    let (x, m, domain) = uniform([c, c, c], size, rho, layout);
     let mut b = Builder::with_capacity(x.len());
     for pos in x {
         let bf = monopole_field(&domain, &pos);

@@ -248,10 +248,23 @@ pub struct ProblemOptions {
     /// of the mean interparticle spacing (`InitialConditions:lattice_jitter`; 0 = the exact
     /// lattice). See `mhd::jitter_positions`.
     pub lattice_jitter: f64,
+    /// A relaxed glass instead of the BCC lattice for the same problems
+    /// (`InitialConditions:lattice: glass`; see `mhd::Layout`).
+    pub glass: bool,
+}
+
+/// Parses the value of `InitialConditions:lattice` (`bcc` or `glass`, case-insensitive) into
+/// [`ProblemOptions::glass`].
+pub fn parse_uniform_lattice(s: &str) -> Result<bool, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "bcc" => Ok(false),
+        "glass" => Ok(true),
+        other => Err(format!("unknown lattice `{other}`; use `bcc` (the default) or `glass`")),
+    }
 }
 
 /// The problems built on the uniform BCC lattice of `mhd::uniform`, which take
-/// `InitialConditions:lattice_jitter`.
+/// `InitialConditions:lattice_jitter` and `InitialConditions:lattice`.
 pub const JITTER_PROBLEMS: &[&str] = &["alfven", "alfven-vp", "orszag-tang", "orszag-tang-vp", "current-loop", "mhd-blast", "monopole"];
 
 /// Largest accepted `lattice_jitter`: a displacement of half a spacing per axis already
@@ -265,6 +278,11 @@ pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
 }
 
 impl ProblemOptions {
+    /// The uniform-box arrangement these options select.
+    pub fn layout(&self) -> mhd::Layout {
+        mhd::Layout { glass: self.glass, jitter: self.lattice_jitter }
+    }
+
     /// Checks the options against problem `name`: an option the problem does not have, or a
     /// tube section below [`TUBE_MIN_WIDTH_CELLS`], is an error (the message names the key).
     pub fn check(&self, name: &str) -> Result<(), String> {
@@ -283,6 +301,16 @@ impl ProblemOptions {
                 "lattice_jitter applies only to the uniform-lattice problems ({}), not to '{name}'; remove InitialConditions:lattice_jitter",
                 JITTER_PROBLEMS.join(", ")
             ));
+        }
+        if self.glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
+            let hint = if matches!(key.as_str(), "sod" | "brio-wu") { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
+            return Err(format!(
+                "lattice: glass applies only to the uniform-box problems ({}), not to '{name}'; remove InitialConditions:lattice{hint}",
+                JITTER_PROBLEMS.join(", ")
+            ));
+        }
+        if self.glass && j > 0.0 {
+            return Err("lattice_jitter displaces the BCC lattice, but InitialConditions:lattice is glass (already disordered); remove InitialConditions:lattice_jitter or use lattice: bcc".into());
         }
         if let Some(w) = self.tube_width {
             if !matches!(key.as_str(), "sod" | "brio-wu") {
@@ -312,12 +340,12 @@ pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Resul
         "noh" => noh(resolution),
         "gresho" => gresho(resolution),
         "brio-wu" => brio_wu_tube(resolution, opts.tube_width, opts.tube_lattice),
-        "alfven" | "alfven-vp" => mhd::alfven_with(resolution, opts.lattice_jitter),
-        "orszag-tang" | "orszag-tang-vp" => mhd::orszag_tang_with(resolution, opts.lattice_jitter),
-        "current-loop" => mhd::current_loop_with(resolution, opts.lattice_jitter),
-        "mhd-blast" => mhd::mhd_blast_with(resolution, opts.lattice_jitter),
+        "alfven" | "alfven-vp" => mhd::alfven_with(resolution, opts.layout()),
+        "orszag-tang" | "orszag-tang-vp" => mhd::orszag_tang_with(resolution, opts.layout()),
+        "current-loop" => mhd::current_loop_with(resolution, opts.layout()),
+        "mhd-blast" => mhd::mhd_blast_with(resolution, opts.layout()),
         "rotor" => rotor(resolution),
-        "monopole" => mhd::monopole_with(resolution, opts.lattice_jitter),
+        "monopole" => mhd::monopole_with(resolution, opts.layout()),
         "thesis-monopole" => thesis_monopole(resolution),
         "density-contrast" => density_contrast(2.0, true, resolution),
         "density-contrast-spacing" => density_contrast(2.0, false, resolution),

@@ -303,7 +303,7 @@ fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density
 fn lattice_jitter_moves_particles_within_the_amplitude_and_sets_the_state_there() {
     let res = 16;
     let lattice = orszag_tang(res);
-    assert_eq!(orszag_tang_with(res, 0.0).particles.gas.x, lattice.particles.gas.x);
+    assert_eq!(orszag_tang_with(res, Layout::LATTICE).particles.gas.x, lattice.particles.gas.x);
     let j = 0.05;
     let opts = ProblemOptions { lattice_jitter: j, ..Default::default() };
     let moved = build_with("orszag-tang", res, &opts).unwrap();
@@ -348,6 +348,72 @@ fn lattice_jitter_is_checked() {
     assert!(build_with("sod", 48, &ProblemOptions::default()).is_ok());
     for name in JITTER_PROBLEMS {
         assert!(build_with(name, 16, &ProblemOptions { lattice_jitter: 0.01, ..Default::default() }).is_ok(), "{name}");
+    }
+}
+
+/// `InitialConditions:lattice: glass` on the Orszag–Tang slab (res 16: 13 × 13 × 6 BCC cells,
+/// 2,028 sites, give a 16 × 16 × 8 glass of 2,048). Checked: the count is the lattice's to the
+/// rounding of the per-axis counts round(2^{1/3} cells_k) (within 5 %; 1 % here); the total
+/// mass is ρ0 V to round-off (the mass follows the actual count); every particle is in the box;
+/// the SPH density scatter is that of a relaxed glass (< 1 %; the stratified random start has
+/// ≈ 13 %), so the relaxation ran; no two particles share an (x, y) column, which is what
+/// makes the slab 3-D from the start (the BCC slab's 2,028 sites stand on 338 columns, which a
+/// 2-D flow keeps aligned in double precision, docs/validation.md "Session 16"); v and B are the analytic
+/// fields at each position exactly; and the build repeats bit for bit.
+#[test]
+fn uniform_glass_keeps_the_density_breaks_the_columns_and_sets_the_state_there() {
+    let res = 16;
+    let lattice = orszag_tang(res);
+    let opts = ProblemOptions { glass: true, ..Default::default() };
+    let glass = build_with("orszag-tang", res, &opts).unwrap();
+    let again = build_with("orszag-tang", res, &opts).unwrap();
+    assert_eq!(glass.particles.gas.x, again.particles.gas.x, "a glass build must repeat");
+    assert_eq!(glass.domain.size, lattice.domain.size, "the glass fills the lattice's box");
+    let (g0, g) = (&lattice.particles.gas, &glass.particles.gas);
+    let ratio = g.len() as f64 / g0.len() as f64;
+    assert!((ratio - 1.0).abs() < 0.05, "glass count {} vs lattice {}", g.len(), g0.len());
+    let rho0 = 25.0 / (36.0 * PI);
+    let m_tot: f64 = g.mass.iter().sum();
+    assert!((m_tot / (rho0 * volume(&glass)) - 1.0).abs() < 1e-12, "total mass {m_tot}");
+    let scatter = crate::ics::glass::density_scatter(&g.x, glass.domain.size, crate::ics::glass::GLASS_ETA);
+    assert!(scatter < 0.01, "glass density scatter {scatter}");
+    let mut columns = HashSet::new();
+    let mut lattice_columns = HashSet::new();
+    let b0 = 1.0 / (4.0 * PI).sqrt();
+    for i in 0..g.len() {
+        for k in 0..3 {
+            assert!((0.0..glass.domain.size[k]).contains(&g.x[i][k]), "particle {i} outside the box");
+        }
+        columns.insert((g.x[i][0].to_bits(), g.x[i][1].to_bits()));
+        let (x, y) = (g.x[i][0], g.x[i][1]);
+        assert_eq!(g.v[i], Vec3::new(-(2.0 * PI * y).sin(), (2.0 * PI * x).sin(), 0.0), "velocity of {i}");
+        let b = Vec3::new(-(2.0 * PI * y).sin(), (4.0 * PI * x).sin(), 0.0) * b0;
+        assert_eq!(glass.b_initial.as_ref().unwrap()[i], b, "B of {i}");
+    }
+    for p in &g0.x {
+        lattice_columns.insert((p[0].to_bits(), p[1].to_bits()));
+    }
+    assert_eq!(columns.len(), g.len(), "glass particles share (x, y) columns");
+    assert_eq!(lattice_columns.len(), 338, "the BCC slab's columns");
+}
+
+/// `lattice: glass` on a problem without the uniform box, with `lattice_jitter`, or as an
+/// unknown word is an error naming the key (and, for the shock tubes, the key they take).
+#[test]
+fn uniform_glass_is_checked() {
+    let glass = ProblemOptions { glass: true, ..Default::default() };
+    let e = build_with("brio-wu", 48, &glass).unwrap_err();
+    assert!(e.contains("InitialConditions:lattice") && e.contains("tube_lattice"), "{e}");
+    let e = build_with("rotor", 16, &glass).unwrap_err();
+    assert!(e.contains("InitialConditions:lattice") && !e.contains("tube_lattice"), "{e}");
+    let e = build_with("orszag-tang", 16, &ProblemOptions { glass: true, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
+    assert!(e.contains("lattice_jitter") && e.contains("glass"), "{e}");
+    assert_eq!(parse_uniform_lattice(" Glass "), Ok(true));
+    assert_eq!(parse_uniform_lattice("bcc"), Ok(false));
+    let e = parse_uniform_lattice("glas").unwrap_err();
+    assert!(e.contains("bcc") && e.contains("glass"), "{e}");
+    for name in JITTER_PROBLEMS {
+        assert!(build_with(name, 16, &glass).is_ok(), "{name}");
     }
 }
 
