@@ -80,7 +80,7 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         };
         let glass = match cfg.ics.lattice.as_deref() {
             None => false,
-            Some(s) => spmhd_physics::problems::parse_uniform_lattice(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
+            Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map(|l| l == spmhd_physics::problems::TubeLattice::Glass).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
         };
         let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), glass };
         opts.check(name).map_err(|e| {

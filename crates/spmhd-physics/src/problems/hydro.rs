@@ -64,12 +64,13 @@ pub enum TubeLattice {
 }
 
 impl TubeLattice {
-    /// Parses `bcc` / `glass` (case-insensitive).
+    /// Parses `bcc` / `glass` (case-insensitive): the values of `InitialConditions:tube_lattice`
+    /// and of `InitialConditions:lattice` (the uniform-box problems, `mhd::Layout`).
     pub fn parse(s: &str) -> Result<Self, String> {
         match s.trim().to_ascii_lowercase().as_str() {
             "bcc" => Ok(Self::Bcc),
             "glass" => Ok(Self::Glass),
-            other => Err(format!("unknown tube lattice `{other}`; use `bcc` or `glass`")),
+            other => Err(format!("unknown lattice `{other}`; use `bcc` (the default) or `glass`")),
         }
     }
 }

@@ -34,12 +34,6 @@ pub struct Layout {
 impl Layout {
     /// The exact BCC lattice.
     pub const LATTICE: Layout = Layout { glass: false, jitter: 0.0 };
-    /// The BCC lattice moved by [`jitter_positions`] with amplitude `jitter` spacings.
-    pub fn jittered(jitter: f64) -> Self {
-        Self { glass: false, jitter }
-    }
-    /// The relaxed glass.
-    pub const GLASS: Layout = Layout { glass: true, jitter: 0.0 };
 }
 
 /// Seed of the glass of the uniform-box problems (fixed: a glass set-up repeats bit for bit,

@@ -253,16 +253,6 @@ pub struct ProblemOptions {
     pub glass: bool,
 }
 
-/// Parses the value of `InitialConditions:lattice` (`bcc` or `glass`, case-insensitive) into
-/// [`ProblemOptions::glass`].
-pub fn parse_uniform_lattice(s: &str) -> Result<bool, String> {
-    match s.trim().to_ascii_lowercase().as_str() {
-        "bcc" => Ok(false),
-        "glass" => Ok(true),
-        other => Err(format!("unknown lattice `{other}`; use `bcc` (the default) or `glass`")),
-    }
-}
-
 /// The problems built on the uniform BCC lattice of `mhd::uniform`, which take
 /// `InitialConditions:lattice_jitter` and `InitialConditions:lattice`.
 pub const JITTER_PROBLEMS: &[&str] = &["alfven", "alfven-vp", "orszag-tang", "orszag-tang-vp", "current-loop", "mhd-blast", "monopole"];

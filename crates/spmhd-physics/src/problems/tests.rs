@@ -408,9 +408,9 @@ fn uniform_glass_is_checked() {
     assert!(e.contains("InitialConditions:lattice") && !e.contains("tube_lattice"), "{e}");
     let e = build_with("orszag-tang", 16, &ProblemOptions { glass: true, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
     assert!(e.contains("lattice_jitter") && e.contains("glass"), "{e}");
-    assert_eq!(parse_uniform_lattice(" Glass "), Ok(true));
-    assert_eq!(parse_uniform_lattice("bcc"), Ok(false));
-    let e = parse_uniform_lattice("glas").unwrap_err();
+    assert_eq!(TubeLattice::parse(" Glass "), Ok(TubeLattice::Glass));
+    assert_eq!(TubeLattice::parse("bcc"), Ok(TubeLattice::Bcc));
+    let e = TubeLattice::parse("glas").unwrap_err();
     assert!(e.contains("bcc") && e.contains("glass"), "{e}");
     for name in JITTER_PROBLEMS {
         assert!(build_with(name, 16, &glass).is_ok(), "{name}");
