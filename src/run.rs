@@ -83,18 +83,7 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
             Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map(|l| l == spmhd_physics::problems::TubeLattice::Glass).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
         };
         let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), glass };
-        opts.check(name).map_err(|e| {
-            let key = if e.contains("lattice_jitter") {
-                "InitialConditions:lattice_jitter"
-            } else if e.starts_with("lattice: glass") {
-                "InitialConditions:lattice"
-            } else if e.contains("tube_lattice") {
-                "InitialConditions:tube_lattice"
-            } else {
-                "InitialConditions:tube_width"
-            };
-            ConfigError::Invalid { key: key.into(), reason: e }
-        })?;
+        opts.check(name).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{}", e.key), reason: e.reason })?;
         let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| ConfigError::Invalid { key: "InitialConditions:problem".into(), reason: e })?;
         if let Some(mu0) = cfg.constants.mu_0 {
             scene.mu_0 = mu0;

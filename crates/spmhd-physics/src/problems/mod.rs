@@ -267,6 +267,27 @@ pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
     build_with(name, resolution, &ProblemOptions::default())
 }
 
+/// A [`ProblemOptions`] value the problem cannot take: the `InitialConditions:` key at fault
+/// and a message saying what to change.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OptionError {
+    /// The key under `InitialConditions:` (e.g. `tube_width`).
+    pub key: &'static str,
+    pub reason: String,
+}
+
+impl OptionError {
+    fn new(key: &'static str, reason: impl Into<String>) -> Self {
+        Self { key, reason: reason.into() }
+    }
+}
+
+impl std::fmt::Display for OptionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "InitialConditions:{}: {}", self.key, self.reason)
+    }
+}
+
 impl ProblemOptions {
     /// The uniform-box arrangement these options select.
     pub fn layout(&self) -> mhd::Layout {
@@ -274,42 +295,43 @@ impl ProblemOptions {
     }
 
     /// Checks the options against problem `name`: an option the problem does not have, or a
-    /// tube section below [`TUBE_MIN_WIDTH_CELLS`], is an error (the message names the key).
-    pub fn check(&self, name: &str) -> Result<(), String> {
+    /// tube section below [`TUBE_MIN_WIDTH_CELLS`], is an error naming the offending
+    /// `InitialConditions:` key ([`OptionError::key`]) and the fix.
+    pub fn check(&self, name: &str) -> Result<(), OptionError> {
         let key = name.trim().to_ascii_lowercase().replace('_', "-");
         if self.tube_lattice != TubeLattice::Bcc && !matches!(key.as_str(), "sod" | "brio-wu") {
-            return Err(format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice"));
+            return Err(OptionError::new("tube_lattice", format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice")));
         }
         let j = self.lattice_jitter;
         if !(j.is_finite() && (0.0..=MAX_LATTICE_JITTER).contains(&j)) {
-            return Err(format!(
+            return Err(OptionError::new("lattice_jitter", format!(
                 "lattice_jitter = {j} is not a fraction of the spacing in [0, {MAX_LATTICE_JITTER}]; use e.g. 0.01 (1 % of the mean interparticle spacing) or 0 for the exact lattice"
-            ));
+            )));
         }
         if j > 0.0 && !JITTER_PROBLEMS.contains(&key.as_str()) {
-            return Err(format!(
+            return Err(OptionError::new("lattice_jitter", format!(
                 "lattice_jitter applies only to the uniform-lattice problems ({}), not to '{name}'; remove InitialConditions:lattice_jitter",
                 JITTER_PROBLEMS.join(", ")
-            ));
+            )));
         }
         if self.glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
             let hint = if matches!(key.as_str(), "sod" | "brio-wu") { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
-            return Err(format!(
+            return Err(OptionError::new("lattice", format!(
                 "lattice: glass applies only to the uniform-box problems ({}), not to '{name}'; remove InitialConditions:lattice{hint}",
                 JITTER_PROBLEMS.join(", ")
-            ));
+            )));
         }
         if self.glass && j > 0.0 {
-            return Err("lattice_jitter displaces the BCC lattice, but InitialConditions:lattice is glass (already disordered); remove InitialConditions:lattice_jitter or use lattice: bcc".into());
+            return Err(OptionError::new("lattice_jitter", "lattice_jitter displaces the BCC lattice, but InitialConditions:lattice is glass (already disordered); remove InitialConditions:lattice_jitter or use lattice: bcc"));
         }
         if let Some(w) = self.tube_width {
             if !matches!(key.as_str(), "sod" | "brio-wu") {
-                return Err(format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width"));
+                return Err(OptionError::new("tube_width", format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width")));
             }
             if w < TUBE_MIN_WIDTH_CELLS {
-                return Err(format!(
+                return Err(OptionError::new("tube_width", format!(
                     "tube_width = {w} sparse cells is too thin: the periodic section must hold two kernel supports; use at least {TUBE_MIN_WIDTH_CELLS}"
-                ));
+                )));
             }
         }
         Ok(())
@@ -322,7 +344,7 @@ pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Resul
     if resolution < 2 {
         return Err(format!("resolution must be at least 2 (got {resolution})"));
     }
-    opts.check(name)?;
+    opts.check(name).map_err(|e| e.reason)?;
     let key = name.trim().to_ascii_lowercase().replace('_', "-");
     let scene = match key.as_str() {
         "sod" => sod_tube(resolution, opts.tube_width, opts.tube_lattice),

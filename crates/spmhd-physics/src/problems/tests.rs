@@ -417,6 +417,26 @@ fn uniform_glass_is_checked() {
     }
 }
 
+/// Every rejected option names its own `InitialConditions:` key (the CLI reports that key).
+#[test]
+fn option_errors_name_their_key() {
+    let cases: [(&str, ProblemOptions, &str); 7] = [
+        ("orszag-tang", ProblemOptions { tube_lattice: TubeLattice::Glass, ..Default::default() }, "tube_lattice"),
+        ("orszag-tang", ProblemOptions { lattice_jitter: 0.7, ..Default::default() }, "lattice_jitter"),
+        ("sod", ProblemOptions { lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
+        ("brio-wu", ProblemOptions { glass: true, ..Default::default() }, "lattice"),
+        ("orszag-tang", ProblemOptions { glass: true, lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
+        ("orszag-tang", ProblemOptions { tube_width: Some(4), ..Default::default() }, "tube_width"),
+        ("sod", ProblemOptions { tube_width: Some(TUBE_MIN_WIDTH_CELLS - 1), ..Default::default() }, "tube_width"),
+    ];
+    for (name, opts, key) in cases {
+        let e = opts.check(name).unwrap_err();
+        assert_eq!(e.key, key, "{name} {opts:?}: {e}");
+        assert!(e.to_string().starts_with(&format!("InitialConditions:{key}: ")), "{e}");
+    }
+    assert!(ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() }.check("brio-wu").is_ok());
+}
+
 #[test]
 fn sedov_energy_is_deposited_at_the_centre() {
     let s = sedov(16);
