@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Momentum that the tensile-instability correction injects across a Brio-Wu snapshot.
+"""Momentum and energy that the tensile-instability correction injects across a Brio-Wu snapshot.
 
 Recomputes, for every gas particle near the right-going waves of the x = 1.5 interface, the
 symmetric divergence (div B)_sym / rho = sum_j m_j (g_i B_i + g_j B_j) . x_ij with
@@ -10,7 +10,10 @@ xi = (x - 1.5) / (10 t), the median rho, B_y and rho (div B)_sym and the running
 right of m a_x and m a_y per unit cross-section: the momentum per unit area and time that the
 correction adds between the right state and xi. Compare the jump across the slow shock with
 what the Rankine-Hugoniot fluxes of the measured states miss (docs/validation.md, Brio-Wu,
-session 8).
+session 8). The last column is the running sum of the power m v.a per unit area: the energy
+per unit area and time that the correction adds (it is not the gradient of an energy; compare
+with the statistics file's dE_tot/dt and with the heat the slow-shock gas holds in excess,
+docs/validation.md, Brio-Wu, session 18).
 
 usage: tensile_impulse.py SNAPSHOT.hdf5   (needs h5py, numpy, scipy)
 """
@@ -33,11 +36,11 @@ def main(path):
     with h5py.File(path, "r") as f:
         g, hdr = f["PartType0"], f["Header"].attrs
         t, box = float(hdr["Time"][0]), np.asarray(hdr["BoxSize"], dtype=float)
-        x, b = g["Coordinates"][:], g["MagneticFluxDensities"][:]
+        x, b, v = g["Coordinates"][:], g["MagneticFluxDensities"][:], g["Velocities"][:]
         rho, p, h, m = g["Densities"][:], g["Pressures"][:], g["SmoothingLengths"][:], g["Masses"][:]
     support = GAMMA_K * h
     scale = t / 0.1
-    sel = np.where(np.abs(x[:, 0] - 1.5 - 0.1 * scale) < 0.3 * scale)[0]
+    sel = np.where(np.abs(x[:, 0] - 1.5 - 0.1 * scale) < 0.32 * scale)[0]
     tree = cKDTree(x, boxsize=box)
     div = np.zeros(len(sel))
     for k, i in enumerate(sel):
@@ -57,16 +60,18 @@ def main(path):
     area = box[1] * box[2]
     xi = (x[sel, 0] - 1.5) / scale
     print(f"t = {t}: bins of xi, running sums from the right of m a / area (x, y)")
-    cx = cy = 0.0
-    edges = np.arange(0.40, -0.06, -0.01)
+    cx = cy = ce = 0.0
+    power = np.einsum("ij,ij->i", v[sel], acc) * m[sel]
+    edges = np.arange(0.40, -0.215, -0.01)
     for hi, lo in zip(edges[:-1], edges[1:]):
         k = (xi >= lo) & (xi < hi)
         if not k.any():
             continue
         cx += np.sum(m[sel][k] * acc[k, 0]) / area
         cy += np.sum(m[sel][k] * acc[k, 1]) / area
-        print("%6.3f  rho %.4f  B_y %+.4f  rho(divB)_sym %+10.3e  sum x %+9.2e  sum y %+9.2e"
-              % (lo, np.median(rho[sel][k]), np.median(b[sel][k, 1]), np.median(rho[sel][k] * div[k]), cx, cy))
+        ce += np.sum(power[k]) / area
+        print("%6.3f  rho %.4f  B_y %+.4f  rho(divB)_sym %+10.3e  sum x %+9.2e  sum y %+9.2e  sum m v.a %+9.2e"
+              % (lo, np.median(rho[sel][k]), np.median(b[sel][k, 1]), np.median(rho[sel][k] * div[k]), cx, cy, ce))
 
 
 if __name__ == "__main__":
