@@ -78,11 +78,11 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
             None => spmhd_physics::problems::TubeLattice::Bcc,
             Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
         };
-        let glass = match cfg.ics.lattice.as_deref() {
-            None => false,
-            Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map(|l| l == spmhd_physics::problems::TubeLattice::Glass).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
+        let lattice = match cfg.ics.lattice.as_deref() {
+            None => spmhd_physics::problems::TubeLattice::Bcc,
+            Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
         };
-        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), glass };
+        let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), lattice };
         opts.check(name).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{}", e.key), reason: e.reason })?;
         let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| ConfigError::Invalid { key: "InitialConditions:problem".into(), reason: e })?;
         if let Some(mu0) = cfg.constants.mu_0 {

@@ -51,15 +51,17 @@ pub(crate) fn tube_cells(resolution: usize, width: Option<usize>) -> (usize, usi
     (c_dense, k_sparse)
 }
 
-/// Particle arrangement of the shock tubes (`InitialConditions:tube_lattice`).
+/// Particle arrangement of the shock tubes (`InitialConditions:tube_lattice`) and of the
+/// uniform-box MHD problems (`InitialConditions:lattice`, `mhd::Layout`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TubeLattice {
     /// BCC lattices (default): planar layers, no noise, but plane-by-plane ringing of the
     /// expanding lattice in a rarefaction is not damped (docs/validation.md, Sod).
     #[default]
     Bcc,
-    /// A relaxed periodic glass ([`crate::ics::glass`], seed [`TUBE_GLASS_SEED`]) of the
-    /// sparse region, shrunk by 2 and tiled 2 × 2 × 2 for the dense region.
+    /// A relaxed periodic glass ([`crate::ics::glass`]). In a tube (seed [`TUBE_GLASS_SEED`]):
+    /// a glass of the sparse region, shrunk by 2 and tiled 2 × 2 × 2 for the dense region. In a
+    /// uniform box: one glass with the BCC particle count to rounding (`mhd::UNIFORM_GLASS_SEED`).
     Glass,
 }
 

@@ -248,9 +248,9 @@ pub struct ProblemOptions {
     /// of the mean interparticle spacing (`InitialConditions:lattice_jitter`; 0 = the exact
     /// lattice). See `mhd::jitter_positions`.
     pub lattice_jitter: f64,
-    /// A relaxed glass instead of the BCC lattice for the same problems
-    /// (`InitialConditions:lattice: glass`; see `mhd::Layout`).
-    pub glass: bool,
+    /// Particle arrangement of the same problems (`InitialConditions:lattice`: `bcc`, the
+    /// default, or `glass`, a relaxed glass; see `mhd::Layout`).
+    pub lattice: TubeLattice,
 }
 
 /// The problems built on the uniform BCC lattice of `mhd::uniform`, which take
@@ -291,7 +291,7 @@ impl std::fmt::Display for OptionError {
 impl ProblemOptions {
     /// The uniform-box arrangement these options select.
     pub fn layout(&self) -> mhd::Layout {
-        mhd::Layout { glass: self.glass, jitter: self.lattice_jitter }
+        mhd::Layout { glass: self.lattice == TubeLattice::Glass, jitter: self.lattice_jitter }
     }
 
     /// Checks the options against problem `name`: an option the problem does not have, or a
@@ -314,14 +314,15 @@ impl ProblemOptions {
                 JITTER_PROBLEMS.join(", ")
             )));
         }
-        if self.glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
+        let glass = self.lattice == TubeLattice::Glass;
+        if glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
             let hint = if matches!(key.as_str(), "sod" | "brio-wu") { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
             return Err(OptionError::new("lattice", format!(
                 "lattice: glass applies only to the uniform-box problems ({}), not to '{name}'; remove InitialConditions:lattice{hint}",
                 JITTER_PROBLEMS.join(", ")
             )));
         }
-        if self.glass && j > 0.0 {
+        if glass && j > 0.0 {
             return Err(OptionError::new("lattice_jitter", "lattice_jitter displaces the BCC lattice, but InitialConditions:lattice is glass (already disordered); remove InitialConditions:lattice_jitter or use lattice: bcc"));
         }
         if let Some(w) = self.tube_width {

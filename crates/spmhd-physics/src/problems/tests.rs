@@ -364,7 +364,7 @@ fn lattice_jitter_is_checked() {
 fn uniform_glass_keeps_the_density_breaks_the_columns_and_sets_the_state_there() {
     let res = 16;
     let lattice = orszag_tang(res);
-    let opts = ProblemOptions { glass: true, ..Default::default() };
+    let opts = ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() };
     let glass = build_with("orszag-tang", res, &opts).unwrap();
     let again = build_with("orszag-tang", res, &opts).unwrap();
     assert_eq!(glass.particles.gas.x, again.particles.gas.x, "a glass build must repeat");
@@ -401,12 +401,12 @@ fn uniform_glass_keeps_the_density_breaks_the_columns_and_sets_the_state_there()
 /// unknown word is an error naming the key (and, for the shock tubes, the key they take).
 #[test]
 fn uniform_glass_is_checked() {
-    let glass = ProblemOptions { glass: true, ..Default::default() };
+    let glass = ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() };
     let e = build_with("brio-wu", 48, &glass).unwrap_err();
     assert!(e.contains("InitialConditions:lattice") && e.contains("tube_lattice"), "{e}");
     let e = build_with("rotor", 16, &glass).unwrap_err();
     assert!(e.contains("InitialConditions:lattice") && !e.contains("tube_lattice"), "{e}");
-    let e = build_with("orszag-tang", 16, &ProblemOptions { glass: true, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
+    let e = build_with("orszag-tang", 16, &ProblemOptions { lattice: TubeLattice::Glass, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
     assert!(e.contains("lattice_jitter") && e.contains("glass"), "{e}");
     assert_eq!(TubeLattice::parse(" Glass "), Ok(TubeLattice::Glass));
     assert_eq!(TubeLattice::parse("bcc"), Ok(TubeLattice::Bcc));
@@ -424,8 +424,8 @@ fn option_errors_name_their_key() {
         ("orszag-tang", ProblemOptions { tube_lattice: TubeLattice::Glass, ..Default::default() }, "tube_lattice"),
         ("orszag-tang", ProblemOptions { lattice_jitter: 0.7, ..Default::default() }, "lattice_jitter"),
         ("sod", ProblemOptions { lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
-        ("brio-wu", ProblemOptions { glass: true, ..Default::default() }, "lattice"),
-        ("orszag-tang", ProblemOptions { glass: true, lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
+        ("brio-wu", ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() }, "lattice"),
+        ("orszag-tang", ProblemOptions { lattice: TubeLattice::Glass, lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
         ("orszag-tang", ProblemOptions { tube_width: Some(4), ..Default::default() }, "tube_width"),
         ("sod", ProblemOptions { tube_width: Some(TUBE_MIN_WIDTH_CELLS - 1), ..Default::default() }, "tube_width"),
     ];
