@@ -253,6 +253,10 @@ pub struct ProblemOptions {
     pub lattice: TubeLattice,
 }
 
+/// The shock tubes of `hydro::tube`, which take `InitialConditions:tube_width` and
+/// `InitialConditions:tube_lattice`.
+pub const TUBE_PROBLEMS: &[&str] = &["sod", "brio-wu"];
+
 /// The problems built on the uniform BCC lattice of `mhd::uniform`, which take
 /// `InitialConditions:lattice_jitter` and `InitialConditions:lattice`.
 pub const JITTER_PROBLEMS: &[&str] = &["alfven", "alfven-vp", "orszag-tang", "orszag-tang-vp", "current-loop", "mhd-blast", "monopole"];
@@ -299,7 +303,7 @@ impl ProblemOptions {
     /// `InitialConditions:` key ([`OptionError::key`]) and the fix.
     pub fn check(&self, name: &str) -> Result<(), OptionError> {
         let key = name.trim().to_ascii_lowercase().replace('_', "-");
-        if self.tube_lattice != TubeLattice::Bcc && !matches!(key.as_str(), "sod" | "brio-wu") {
+        if self.tube_lattice != TubeLattice::Bcc && !TUBE_PROBLEMS.contains(&key.as_str()) {
             return Err(OptionError::new("tube_lattice", format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice")));
         }
         let j = self.lattice_jitter;
@@ -316,7 +320,7 @@ impl ProblemOptions {
         }
         let glass = self.lattice == TubeLattice::Glass;
         if glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
-            let hint = if matches!(key.as_str(), "sod" | "brio-wu") { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
+            let hint = if TUBE_PROBLEMS.contains(&key.as_str()) { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
             return Err(OptionError::new("lattice", format!(
                 "lattice: glass applies only to the uniform-box problems ({}), not to '{name}'; remove InitialConditions:lattice{hint}",
                 JITTER_PROBLEMS.join(", ")
@@ -326,7 +330,7 @@ impl ProblemOptions {
             return Err(OptionError::new("lattice_jitter", "lattice_jitter displaces the BCC lattice, but InitialConditions:lattice is glass (already disordered); remove InitialConditions:lattice_jitter or use lattice: bcc"));
         }
         if let Some(w) = self.tube_width {
-            if !matches!(key.as_str(), "sod" | "brio-wu") {
+            if !TUBE_PROBLEMS.contains(&key.as_str()) {
                 return Err(OptionError::new("tube_width", format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width")));
             }
             if w < TUBE_MIN_WIDTH_CELLS {
