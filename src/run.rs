@@ -75,16 +75,15 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
         let info = spmhd_physics::problems::info(name);
         let res = cfg.ics.resolution.or(info.map(|i| i.default_resolution)).unwrap_or(32);
         let tube_lattice = match cfg.ics.tube_lattice.as_deref() {
-            None => spmhd_physics::problems::TubeLattice::Bcc,
-            Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
+            None => spmhd_physics::problems::Lattice::Bcc,
+            Some(s) => spmhd_physics::problems::Lattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
         };
         let lattice = match cfg.ics.lattice.as_deref() {
-            None => spmhd_physics::problems::TubeLattice::Bcc,
-            Some(s) => spmhd_physics::problems::TubeLattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
+            None => spmhd_physics::problems::Lattice::Bcc,
+            Some(s) => spmhd_physics::problems::Lattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
         };
         let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), lattice };
-        opts.check(name).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{}", e.key), reason: e.reason })?;
-        let mut scene = spmhd_physics::problems::build_with(name, res, &opts).map_err(|e| ConfigError::Invalid { key: "InitialConditions:problem".into(), reason: e })?;
+        let mut scene = spmhd_physics::problems::try_build(name, res, &opts).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{}", e.key), reason: e.reason })?;
         if let Some(mu0) = cfg.constants.mu_0 {
             scene.mu_0 = mu0;
         }

@@ -54,7 +54,7 @@ pub(crate) fn tube_cells(resolution: usize, width: Option<usize>) -> (usize, usi
 /// Particle arrangement of the shock tubes (`InitialConditions:tube_lattice`) and of the
 /// uniform-box MHD problems (`InitialConditions:lattice`, `mhd::Layout`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum TubeLattice {
+pub enum Lattice {
     /// BCC lattices (default): planar layers, no noise, but plane-by-plane ringing of the
     /// expanding lattice in a rarefaction is not damped (docs/validation.md, Sod).
     #[default]
@@ -65,7 +65,11 @@ pub enum TubeLattice {
     Glass,
 }
 
-impl TubeLattice {
+/// The former name of [`Lattice`], from when only the shock tubes took it.
+#[deprecated(since = "0.1.0", note = "renamed to `Lattice`: it also selects `InitialConditions:lattice` of the uniform-box problems")]
+pub type TubeLattice = Lattice;
+
+impl Lattice {
     /// Parses `bcc` / `glass` (case-insensitive): the values of `InitialConditions:tube_lattice`
     /// and of `InitialConditions:lattice` (the uniform-box problems, `mhd::Layout`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -77,16 +81,16 @@ impl TubeLattice {
     }
 }
 
-/// Seed of the glass of the shock tubes built with [`TubeLattice::Glass`].
+/// Seed of the glass of the shock tubes built with [`Lattice::Glass`].
 pub const TUBE_GLASS_SEED: u64 = 0x50D_7B;
 
 /// Periodic tube x ∈ [0, 2) × [0, W)², dense state in [0.5, 1.5) on a BCC lattice (or glass,
-/// [`TubeLattice`]) with cells half the size (per dimension) of the sparse lattice filling
+/// [`Lattice`]) with cells half the size (per dimension) of the sparse lattice filling
 /// [1.5, 2) ∪ [0, 0.5); equal particle masses, so `dense.rho / sparse.rho` must be 8.
 pub(crate) fn tube(
     resolution: usize,
     width: Option<usize>,
-    lattice: TubeLattice,
+    lattice: Lattice,
     dense: TubeState,
     sparse: TubeState,
     gamma: f64,
@@ -105,14 +109,14 @@ pub(crate) fn tube(
     let domain = Domain::periodic(size);
     let extent = Vec3::new(1.0, w, w);
     let (xd, xs, m) = match lattice {
-        TubeLattice::Bcc => {
+        Lattice::Bcc => {
             let dense_cells = [c_dense, 2 * k_sparse, 2 * k_sparse];
             let sparse_cells = [c_sparse, k_sparse, k_sparse];
             let xd = fill_box(LatticeKind::Bcc, dense_cells, Vec3::new(TUBE_DENSE_REGION.0, 0.0, 0.0), extent);
             let xs = fill_box(LatticeKind::Bcc, sparse_cells, Vec3::new(TUBE_DENSE_REGION.1, 0.0, 0.0), extent);
             (xd, xs, dense.rho / number_density(LatticeKind::Bcc, dense_cells, extent))
         }
-        TubeLattice::Glass => {
+        Lattice::Glass => {
             // One periodic glass of the sparse region (same mean number density as its BCC
             // lattice, 2 c_sparse³ per unit volume); the dense region is the same glass shrunk
             // by 2 and tiled 2 × 2 × 2, so the number-density ratio is exactly 8 and both
@@ -154,13 +158,13 @@ pub(crate) fn tube(
 /// fastest signals — rarefaction head c_L = 1.291, shock 1.844 — travel < 0.37 by t = 0.2; the
 /// two mirrored fans first meet at t = 0.27 (the shocks, half-way through the sparse gas).
 pub fn sod(resolution: usize) -> Scene {
-    sod_tube(resolution, None, TubeLattice::Bcc)
+    sod_tube(resolution, None, Lattice::Bcc)
 }
 
 /// [`sod`] with the tube section set to `width` sparse cells (`None`: the default ≈ W/8). A
 /// thin section (4 cells) makes the cost linear in the resolution, for convergence ladders in
 /// the 1-D spacing.
-pub fn sod_tube(resolution: usize, width: Option<usize>, lattice: TubeLattice) -> Scene {
+pub fn sod_tube(resolution: usize, width: Option<usize>, lattice: Lattice) -> Scene {
     let gamma = 5.0 / 3.0;
     let dense = TubeState { rho: 1.0, p: 1.0, v: Vec3::zeros(), b: Vec3::zeros() };
     let sparse = TubeState { rho: 0.125, p: 0.1, v: Vec3::zeros(), b: Vec3::zeros() };

@@ -1,6 +1,6 @@
 //! Ideal-MHD validation problems.
 
-use super::hydro::{tube, TubeLattice, TubeState};
+use super::hydro::{tube, Lattice, TubeState};
 use super::{bcc_cells_per_unit, number_density, Builder};
 use crate::ics::lattice::{fill_box, LatticeKind};
 use crate::scene::Scene;
@@ -107,11 +107,11 @@ fn planar_offset(domain: &Domain, x: &Vec3, cx: f64, cy: f64) -> Vec3 {
 /// ρ, P, B_x, B_y (x) = ref(0.5 − x) and v_x, v_y (x) = −ref(0.5 − x). Waves span
 /// ξ ∈ [−0.18, 0.37] at t = 0.1, far from the other interface.
 pub fn brio_wu(resolution: usize) -> Scene {
-    brio_wu_tube(resolution, None, TubeLattice::Bcc)
+    brio_wu_tube(resolution, None, Lattice::Bcc)
 }
 
 /// [`brio_wu`] with the tube section set to `width` sparse cells (see [`super::hydro::sod_tube`]).
-pub fn brio_wu_tube(resolution: usize, width: Option<usize>, lattice: TubeLattice) -> Scene {
+pub fn brio_wu_tube(resolution: usize, width: Option<usize>, lattice: Lattice) -> Scene {
     let dense = TubeState { rho: 1.0, p: 1.0, v: Vec3::zeros(), b: Vec3::new(0.75, 1.0, 0.0) };
     let sparse = TubeState { rho: 0.125, p: 0.1, v: Vec3::zeros(), b: Vec3::new(0.75, -1.0, 0.0) };
     tube(resolution, width, lattice, dense, sparse, 2.0, 0.1, "brio-wu", true)

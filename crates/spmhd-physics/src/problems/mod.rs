@@ -29,7 +29,9 @@ pub mod operator;
 mod tests;
 
 pub use cosmo::{dark_matter_box, evrard, zeldovich_pancake, PancakeField, PancakeParams};
-pub use hydro::{gresho, noh, sedov, sod, sod_tube, TubeLattice, TUBE_MIN_WIDTH_CELLS};
+#[allow(deprecated)]
+pub use hydro::TubeLattice;
+pub use hydro::{gresho, noh, sedov, sod, sod_tube, Lattice, TUBE_MIN_WIDTH_CELLS};
 pub use mhd::{alfven, brio_wu, brio_wu_tube, current_loop, mhd_blast, monopole, orszag_tang, rotor};
 pub use operator::{density_contrast, static_low_beta, thesis_monopole};
 
@@ -243,14 +245,14 @@ pub struct ProblemOptions {
     pub tube_width: Option<usize>,
     /// Particle arrangement of the shock tubes (`InitialConditions:tube_lattice`: `bcc`, the
     /// default, or `glass`).
-    pub tube_lattice: TubeLattice,
+    pub tube_lattice: Lattice,
     /// Random displacement of the uniform-lattice MHD problems ([`JITTER_PROBLEMS`]) in units
     /// of the mean interparticle spacing (`InitialConditions:lattice_jitter`; 0 = the exact
     /// lattice). See `mhd::jitter_positions`.
     pub lattice_jitter: f64,
     /// Particle arrangement of the same problems (`InitialConditions:lattice`: `bcc`, the
     /// default, or `glass`, a relaxed glass; see `mhd::Layout`).
-    pub lattice: TubeLattice,
+    pub lattice: Lattice,
 }
 
 /// The shock tubes of `hydro::tube`, which take `InitialConditions:tube_width` and
@@ -264,6 +266,12 @@ pub const JITTER_PROBLEMS: &[&str] = &["alfven", "alfven-vp", "orszag-tang", "or
 /// Largest accepted `lattice_jitter`: a displacement of half a spacing per axis already
 /// destroys the lattice, and beyond it particles could swap places.
 pub const MAX_LATTICE_JITTER: f64 = 0.5;
+
+/// The catalogue spelling of a problem name: trimmed, lower case, `_` read as `-`
+/// (`Orszag_Tang` is `orszag-tang`).
+pub fn problem_key(name: &str) -> String {
+    name.trim().to_ascii_lowercase().replace('_', "-")
+}
 
 /// Builds the named problem at `resolution` (see the module docs; per-problem details in
 /// [`PROBLEMS`]). Unknown names give an error listing every problem and the closest match.
@@ -295,15 +303,15 @@ impl std::fmt::Display for OptionError {
 impl ProblemOptions {
     /// The uniform-box arrangement these options select.
     pub fn layout(&self) -> mhd::Layout {
-        mhd::Layout { glass: self.lattice == TubeLattice::Glass, jitter: self.lattice_jitter }
+        mhd::Layout { glass: self.lattice == Lattice::Glass, jitter: self.lattice_jitter }
     }
 
     /// Checks the options against problem `name`: an option the problem does not have, or a
     /// tube section below [`TUBE_MIN_WIDTH_CELLS`], is an error naming the offending
     /// `InitialConditions:` key ([`OptionError::key`]) and the fix.
     pub fn check(&self, name: &str) -> Result<(), OptionError> {
-        let key = name.trim().to_ascii_lowercase().replace('_', "-");
-        if self.tube_lattice != TubeLattice::Bcc && !TUBE_PROBLEMS.contains(&key.as_str()) {
+        let key = problem_key(name);
+        if self.tube_lattice != Lattice::Bcc && !TUBE_PROBLEMS.contains(&key.as_str()) {
             return Err(OptionError::new("tube_lattice", format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice")));
         }
         let j = self.lattice_jitter;
@@ -318,7 +326,7 @@ impl ProblemOptions {
                 JITTER_PROBLEMS.join(", ")
             )));
         }
-        let glass = self.lattice == TubeLattice::Glass;
+        let glass = self.lattice == Lattice::Glass;
         if glass && !JITTER_PROBLEMS.contains(&key.as_str()) {
             let hint = if TUBE_PROBLEMS.contains(&key.as_str()) { "; the shock tubes take InitialConditions:tube_lattice: glass" } else { "" };
             return Err(OptionError::new("lattice", format!(
@@ -344,13 +352,24 @@ impl ProblemOptions {
 }
 
 /// [`build`] with geometry options; an option the problem does not have is an error
-/// ([`ProblemOptions::check`]).
+/// ([`ProblemOptions::check`]). [`try_build`] gives the same error with its key.
 pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Result<Scene, String> {
+    try_build(name, resolution, opts).map_err(|e| e.reason)
+}
+
+/// [`build_with`] whose error names the `InitialConditions:` key at fault
+/// ([`OptionError::key`]): `resolution`, `problem` (an unknown name, reported before any option
+/// so a misspelt problem is not blamed on its options), or the option that
+/// [`ProblemOptions::check`] rejects. The options are checked once, here.
+pub fn try_build(name: &str, resolution: usize, opts: &ProblemOptions) -> Result<Scene, OptionError> {
     if resolution < 2 {
-        return Err(format!("resolution must be at least 2 (got {resolution})"));
+        return Err(OptionError::new("resolution", format!("resolution must be at least 2 (got {resolution})")));
     }
-    opts.check(name).map_err(|e| e.reason)?;
-    let key = name.trim().to_ascii_lowercase().replace('_', "-");
+    if info(name).is_none() {
+        return Err(OptionError::new("problem", unknown_problem(name)));
+    }
+    opts.check(name)?;
+    let key = problem_key(name);
     let scene = match key.as_str() {
         "sod" => sod_tube(resolution, opts.tube_width, opts.tube_lattice),
         "sedov" => sedov(resolution),
@@ -367,15 +386,19 @@ pub fn build_with(name: &str, resolution: usize, opts: &ProblemOptions) -> Resul
         "density-contrast" => density_contrast(2.0, true, resolution),
         "density-contrast-spacing" => density_contrast(2.0, false, resolution),
         "static-low-beta" => static_low_beta(resolution),
-        "cosmo-box" => crate::ics::cosmo::cosmo_box_with_info(&crate::ics::cosmo::CosmoBoxParams { n: resolution, ..Default::default() })?.0,
-        _ => return Err(unknown_problem(name)),
+        "cosmo-box" => {
+            crate::ics::cosmo::cosmo_box_with_info(&crate::ics::cosmo::CosmoBoxParams { n: resolution, ..Default::default() })
+                .map_err(|e| OptionError::new("resolution", e))?
+                .0
+        }
+        _ => return Err(OptionError::new("problem", unknown_problem(name))),
     };
     Ok(scene)
 }
 
 /// Looks up a problem's catalogue entry.
 pub fn info(name: &str) -> Option<&'static ProblemInfo> {
-    let key = name.trim().to_ascii_lowercase().replace('_', "-");
+    let key = problem_key(name);
     PROBLEMS.iter().chain(COSMO_PROBLEMS).find(|p| p.name == key)
 }
 
@@ -391,7 +414,7 @@ fn unknown_problem(name: &str) -> String {
 /// The catalogue name closest to `name` (edit distance, with prefix/substring matches
 /// preferred), if any is plausibly what was meant.
 pub fn closest_name(name: &str) -> Option<&'static str> {
-    let key = name.trim().to_ascii_lowercase().replace('_', "-");
+    let key = problem_key(name);
     if key.is_empty() {
         return None;
     }

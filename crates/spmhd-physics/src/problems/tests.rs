@@ -231,7 +231,7 @@ fn shock_tubes_have_documented_interfaces_and_states() {
 fn thin_shock_tubes_keep_the_states_and_shrink_the_section() {
     // A 4-cell section at resolution 96: same spacing along x and the same masses as the
     // default (10-cell) section, cost ∝ section area.
-    let wide = sod_tube(96, None, TubeLattice::Bcc);
+    let wide = sod_tube(96, None, Lattice::Bcc);
     let thin = build_with("sod", 96, &ProblemOptions { tube_width: Some(4), ..Default::default() }).unwrap();
     let (c_dense, k_default) = tube_cells(96, None);
     assert_eq!(k_default, 10);
@@ -262,7 +262,7 @@ fn thin_shock_tubes_keep_the_states_and_shrink_the_section() {
 fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density() {
     // `tube_lattice: glass`: the sparse region is one periodic glass, the dense one the same
     // glass shrunk by 2 and tiled 2 x 2 x 2, so equal masses give exactly rho 1 / 0.125.
-    let opts = ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() };
+    let opts = ProblemOptions { tube_width: Some(4), tube_lattice: Lattice::Glass, ..Default::default() };
     let s = build_with("sod", 96, &opts).unwrap();
     let bcc = build_with("sod", 96, &ProblemOptions { tube_width: Some(4), ..Default::default() }).unwrap();
     assert_eq!(s.domain.size, bcc.domain.size, "same tube as the lattice version");
@@ -286,10 +286,10 @@ fn glass_shock_tubes_keep_the_states_with_exactly_eight_times_the_number_density
     let smin = min_periodic_spacing(&xd, s.domain.size, a_mean);
     assert!(smin > 0.5 * a_mean, "min spacing {smin} vs mean {a_mean}");
     // Brio–Wu takes it too; other problems and bad names are errors naming the key.
-    assert!(build_with("brio-wu", 48, &ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() }).is_ok());
-    let e = build_with("sedov", 16, &ProblemOptions { tube_width: None, tube_lattice: TubeLattice::Glass, ..Default::default() }).unwrap_err();
+    assert!(build_with("brio-wu", 48, &ProblemOptions { tube_width: Some(4), tube_lattice: Lattice::Glass, ..Default::default() }).is_ok());
+    let e = build_with("sedov", 16, &ProblemOptions { tube_width: None, tube_lattice: Lattice::Glass, ..Default::default() }).unwrap_err();
     assert!(e.contains("InitialConditions:tube_lattice"), "{e}");
-    let e = TubeLattice::parse("glas").unwrap_err();
+    let e = Lattice::parse("glas").unwrap_err();
     assert!(e.contains("bcc") && e.contains("glass"), "{e}");
 }
 
@@ -364,7 +364,7 @@ fn lattice_jitter_is_checked() {
 fn uniform_glass_keeps_the_density_breaks_the_columns_and_sets_the_state_there() {
     let res = 16;
     let lattice = orszag_tang(res);
-    let opts = ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() };
+    let opts = ProblemOptions { lattice: Lattice::Glass, ..Default::default() };
     let glass = build_with("orszag-tang", res, &opts).unwrap();
     let again = build_with("orszag-tang", res, &opts).unwrap();
     assert_eq!(glass.particles.gas.x, again.particles.gas.x, "a glass build must repeat");
@@ -401,16 +401,16 @@ fn uniform_glass_keeps_the_density_breaks_the_columns_and_sets_the_state_there()
 /// unknown word is an error naming the key (and, for the shock tubes, the key they take).
 #[test]
 fn uniform_glass_is_checked() {
-    let glass = ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() };
+    let glass = ProblemOptions { lattice: Lattice::Glass, ..Default::default() };
     let e = build_with("brio-wu", 48, &glass).unwrap_err();
     assert!(e.contains("InitialConditions:lattice") && e.contains("tube_lattice"), "{e}");
     let e = build_with("rotor", 16, &glass).unwrap_err();
     assert!(e.contains("InitialConditions:lattice") && !e.contains("tube_lattice"), "{e}");
-    let e = build_with("orszag-tang", 16, &ProblemOptions { lattice: TubeLattice::Glass, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
+    let e = build_with("orszag-tang", 16, &ProblemOptions { lattice: Lattice::Glass, lattice_jitter: 0.01, ..Default::default() }).unwrap_err();
     assert!(e.contains("lattice_jitter") && e.contains("glass"), "{e}");
-    assert_eq!(TubeLattice::parse(" Glass "), Ok(TubeLattice::Glass));
-    assert_eq!(TubeLattice::parse("bcc"), Ok(TubeLattice::Bcc));
-    let e = TubeLattice::parse("glas").unwrap_err();
+    assert_eq!(Lattice::parse(" Glass "), Ok(Lattice::Glass));
+    assert_eq!(Lattice::parse("bcc"), Ok(Lattice::Bcc));
+    let e = Lattice::parse("glas").unwrap_err();
     assert!(e.contains("bcc") && e.contains("glass"), "{e}");
     for name in JITTER_PROBLEMS {
         assert!(build_with(name, 16, &glass).is_ok(), "{name}");
@@ -421,11 +421,11 @@ fn uniform_glass_is_checked() {
 #[test]
 fn option_errors_name_their_key() {
     let cases: [(&str, ProblemOptions, &str); 7] = [
-        ("orszag-tang", ProblemOptions { tube_lattice: TubeLattice::Glass, ..Default::default() }, "tube_lattice"),
+        ("orszag-tang", ProblemOptions { tube_lattice: Lattice::Glass, ..Default::default() }, "tube_lattice"),
         ("orszag-tang", ProblemOptions { lattice_jitter: 0.7, ..Default::default() }, "lattice_jitter"),
         ("sod", ProblemOptions { lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
-        ("brio-wu", ProblemOptions { lattice: TubeLattice::Glass, ..Default::default() }, "lattice"),
-        ("orszag-tang", ProblemOptions { lattice: TubeLattice::Glass, lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
+        ("brio-wu", ProblemOptions { lattice: Lattice::Glass, ..Default::default() }, "lattice"),
+        ("orszag-tang", ProblemOptions { lattice: Lattice::Glass, lattice_jitter: 0.01, ..Default::default() }, "lattice_jitter"),
         ("orszag-tang", ProblemOptions { tube_width: Some(4), ..Default::default() }, "tube_width"),
         ("sod", ProblemOptions { tube_width: Some(TUBE_MIN_WIDTH_CELLS - 1), ..Default::default() }, "tube_width"),
     ];
@@ -434,7 +434,33 @@ fn option_errors_name_their_key() {
         assert_eq!(e.key, key, "{name} {opts:?}: {e}");
         assert!(e.to_string().starts_with(&format!("InitialConditions:{key}: ")), "{e}");
     }
-    assert!(ProblemOptions { tube_width: Some(4), tube_lattice: TubeLattice::Glass, ..Default::default() }.check("brio-wu").is_ok());
+    assert!(ProblemOptions { tube_width: Some(4), tube_lattice: Lattice::Glass, ..Default::default() }.check("brio-wu").is_ok());
+}
+
+/// `try_build` keys every failure: the resolution, an unknown problem, and each option error
+/// of `check` (the same error `check` gives); `build_with` carries the same message, and the
+/// spellings `problem_key` folds together build the same scene.
+#[test]
+fn try_build_names_the_key_at_fault() {
+    let d = ProblemOptions::default();
+    let e = try_build("sod", 1, &d).err().unwrap();
+    assert_eq!((e.key, e.reason.contains("at least 2")), ("resolution", true), "{e}");
+    let e = try_build("orszag-tnag", 16, &d).err().unwrap();
+    assert_eq!(e.key, "problem");
+    assert!(e.reason.contains("did you mean 'orszag-tang'"), "{e}");
+    let thin = ProblemOptions { tube_width: Some(4), ..Default::default() };
+    assert_eq!(try_build("brio-wo", 16, &thin).err().unwrap().key, "problem");
+    let bad = ProblemOptions { tube_width: Some(4), ..Default::default() };
+    let e = try_build("orszag-tang", 16, &bad).err().unwrap();
+    assert_eq!(e, bad.check("orszag-tang").unwrap_err());
+    assert_eq!(build_with("orszag-tang", 16, &bad).err().unwrap(), e.reason);
+    assert_eq!(problem_key(" Orszag_Tang "), "orszag-tang");
+    let a = try_build(" Orszag_Tang ", 8, &d).unwrap();
+    let b = try_build("orszag-tang", 8, &d).unwrap();
+    assert_eq!(a.particles.gas.x, b.particles.gas.x);
+    #[allow(deprecated)]
+    let old: TubeLattice = Lattice::Glass;
+    assert_eq!(old, Lattice::Glass);
 }
 
 #[test]
