@@ -270,6 +270,31 @@ fn brio_wu_slow_shock_needs_no_balsara_limiter() {
     assert!(with > 0.08, "the limiter's slow-shock error disappeared: {with}");
 }
 
+/// Constant artificial conduction (Phantom's α_u = 1; `SPH:diffusion_alpha=1`,
+/// `SPH:diffusion_alpha_min=1`) against SPHENIX's decaying switch, res 512 on the thin tube
+/// (58,464 particles; docs/validation.md, Brio–Wu, session 19). Behind the right slow shock the
+/// default's v_x and v_y converge 2–3 % off from res 512 on (measured 3.1 %, the worst of the
+/// five). With the conduction kept on they are within 1 % (measured 1.0 %, v_x −0.2377 against
+/// −0.2400). The gates (> 2.5 % and < 1.5 %) sit between the two. ≈ 30 CPU-min:
+/// `cargo test --release --test validation_quick -- --ignored`.
+#[test]
+#[ignore = "heavier (two res-512 Brio-Wu runs, ~30 CPU-min); run with --ignored"]
+fn brio_wu_slow_shock_velocities_need_constant_conduction() {
+    let plateau = |extra: &[&str]| {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut params = vec!["InitialConditions:tube_width=4".to_string()];
+        params.extend(extra.iter().map(|s| s.to_string()));
+        let req = Request { problem: "brio-wu".into(), resolutions: vec![512], quick: false, output: tmp.path().to_path_buf(), params };
+        let r = run(&req).unwrap();
+        println!("{}", r.text);
+        norm(&r, "plateau_max_rel_err:after_right_slow_shock")
+    };
+    let constant = plateau(&["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
+    assert!(constant < 0.015, "behind the slow shock with constant conduction: {constant}");
+    let switched = plateau(&[]);
+    assert!(switched > 0.025, "the default's slow-shock velocity error disappeared: {switched}");
+}
+
 /// Circularly polarised Alfvén wave, one period at 4,000 particles: L1(B⊥) at most Phantom's
 /// at the same N (the problem's gate; measured 3.44e-2 vs 4.31e-2 with SWIFT's example
 /// kernel, quartic at η = 1.2).
