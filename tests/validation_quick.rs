@@ -244,6 +244,19 @@ fn brio_wu_quick() {
     assert!(norm(&r, "energy_rel_change").abs() < 3e-2, "{}", r.text);
 }
 
+/// `spmhd validate brio-wu` at one resolution on the thin tube (4 sparse cells across) with
+/// extra `-P` overrides: the largest relative error of the five values behind the right slow
+/// shock.
+fn slow_shock_plateau_error(res: usize, extra: &[&str]) -> f64 {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut params = vec!["InitialConditions:tube_width=4".to_string()];
+    params.extend(extra.iter().map(|s| s.to_string()));
+    let req = Request { problem: "brio-wu".into(), resolutions: vec![res], quick: false, output: tmp.path().to_path_buf(), params };
+    let r = run(&req).unwrap();
+    println!("{}", r.text);
+    norm(&r, "plateau_max_rel_err:after_right_slow_shock")
+}
+
 /// The Brio–Wu slow shock with and without the Balsara limiter (docs/validation.md, Brio–Wu,
 /// session 8), res 256 on a thin tube (29,376 particles). The problem's default
 /// (`SPH:balsara_limiter: false`) keeps the state behind the right slow shock within 4 % in all
@@ -255,18 +268,9 @@ fn brio_wu_quick() {
 #[test]
 #[ignore = "heavier (two res-256 Brio-Wu runs, ~12 CPU-min); run with --ignored"]
 fn brio_wu_slow_shock_needs_no_balsara_limiter() {
-    let plateau = |extra: &[&str]| {
-        let tmp = tempfile::tempdir().unwrap();
-        let mut params = vec!["InitialConditions:tube_width=4".to_string()];
-        params.extend(extra.iter().map(|s| s.to_string()));
-        let req = Request { problem: "brio-wu".into(), resolutions: vec![256], quick: false, output: tmp.path().to_path_buf(), params };
-        let r = run(&req).unwrap();
-        println!("{}", r.text);
-        norm(&r, "plateau_max_rel_err:after_right_slow_shock")
-    };
-    let without = plateau(&[]);
+    let without = slow_shock_plateau_error(256, &[]);
     assert!(without < 0.04, "behind the slow shock without the limiter: {without}");
-    let with = plateau(&["SPH:balsara_limiter=true"]);
+    let with = slow_shock_plateau_error(256, &["SPH:balsara_limiter=true"]);
     assert!(with > 0.08, "the limiter's slow-shock error disappeared: {with}");
 }
 
@@ -280,18 +284,9 @@ fn brio_wu_slow_shock_needs_no_balsara_limiter() {
 #[test]
 #[ignore = "heavier (two res-512 Brio-Wu runs, ~30 CPU-min); run with --ignored"]
 fn brio_wu_slow_shock_velocities_need_constant_conduction() {
-    let plateau = |extra: &[&str]| {
-        let tmp = tempfile::tempdir().unwrap();
-        let mut params = vec!["InitialConditions:tube_width=4".to_string()];
-        params.extend(extra.iter().map(|s| s.to_string()));
-        let req = Request { problem: "brio-wu".into(), resolutions: vec![512], quick: false, output: tmp.path().to_path_buf(), params };
-        let r = run(&req).unwrap();
-        println!("{}", r.text);
-        norm(&r, "plateau_max_rel_err:after_right_slow_shock")
-    };
-    let constant = plateau(&["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
+    let constant = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
     assert!(constant < 0.015, "behind the slow shock with constant conduction: {constant}");
-    let switched = plateau(&[]);
+    let switched = slow_shock_plateau_error(512, &[]);
     assert!(switched > 0.025, "the default's slow-shock velocity error disappeared: {switched}");
 }
 
