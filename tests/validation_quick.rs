@@ -277,12 +277,13 @@ fn brio_wu_slow_shock_needs_no_balsara_limiter() {
 /// Constant artificial conduction (Phantom's α_u = 1; `SPH:diffusion_alpha=1`,
 /// `SPH:diffusion_alpha_min=1`) against SPHENIX's decaying switch, res 512 on the thin tube
 /// (58,464 particles; docs/validation.md, Brio–Wu, session 19). Behind the right slow shock the
-/// default's v_x and v_y converge 2–3 % off from res 512 on (measured 3.1 %, the worst of the
-/// five). With the conduction kept on they are within 1 % (measured 1.0 %, v_x −0.2377 against
-/// −0.2400). The gates (> 2.5 % and < 1.5 %) sit between the two. ≈ 30 CPU-min:
+/// default's v_x and v_y converge 2–3 % off from res 512 on (measured 2.8 %, v_y −0.1716
+/// against −0.1670, the worst of the five). With the conduction kept on they are within 1 %
+/// (measured 0.9 %, v_x −0.2378 against −0.2400). The gates (> 2.5 % and < 1.5 %) sit between
+/// the two; the runs are deterministic. ≈ 21 CPU-min (630 s on 2 threads):
 /// `cargo test --release --test validation_quick -- --ignored`.
 #[test]
-#[ignore = "heavier (two res-512 Brio-Wu runs, ~30 CPU-min); run with --ignored"]
+#[ignore = "heavier (two res-512 Brio-Wu runs, ~21 CPU-min); run with --ignored"]
 fn brio_wu_slow_shock_velocities_need_constant_conduction() {
     let constant = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
     assert!(constant < 0.015, "behind the slow shock with constant conduction: {constant}");
