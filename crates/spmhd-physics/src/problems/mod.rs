@@ -279,8 +279,9 @@ pub fn build(name: &str, resolution: usize) -> Result<Scene, String> {
     build_with(name, resolution, &ProblemOptions::default())
 }
 
-/// A [`ProblemOptions`] value the problem cannot take: the `InitialConditions:` key at fault
-/// and a message saying what to change.
+/// An `InitialConditions:` value a built-in problem cannot take (a [`ProblemOptions`] field,
+/// the resolution or the problem name, see [`try_build`]): the key at fault and a message
+/// saying what to change.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct OptionError {
     /// The key under `InitialConditions:` (e.g. `tube_width`).
