@@ -74,14 +74,13 @@ pub fn build_scene(cfg: &Config) -> Result<Scene, RunError> {
     if let Some(name) = &cfg.ics.problem {
         let info = spmhd_physics::problems::info(name);
         let res = cfg.ics.resolution.or(info.map(|i| i.default_resolution)).unwrap_or(32);
-        let tube_lattice = match cfg.ics.tube_lattice.as_deref() {
-            None => spmhd_physics::problems::Lattice::Bcc,
-            Some(s) => spmhd_physics::problems::Lattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:tube_lattice".into(), reason: e })?,
+        // `InitialConditions:tube_lattice` and `InitialConditions:lattice` take the same words.
+        let parse_lattice = |value: Option<&str>, key: &str| match value {
+            None => Ok(spmhd_physics::problems::Lattice::Bcc),
+            Some(s) => spmhd_physics::problems::Lattice::parse(s).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{key}"), reason: e }),
         };
-        let lattice = match cfg.ics.lattice.as_deref() {
-            None => spmhd_physics::problems::Lattice::Bcc,
-            Some(s) => spmhd_physics::problems::Lattice::parse(s).map_err(|e| ConfigError::Invalid { key: "InitialConditions:lattice".into(), reason: e })?,
-        };
+        let tube_lattice = parse_lattice(cfg.ics.tube_lattice.as_deref(), "tube_lattice")?;
+        let lattice = parse_lattice(cfg.ics.lattice.as_deref(), "lattice")?;
         let opts = spmhd_physics::problems::ProblemOptions { tube_width: cfg.ics.tube_width, tube_lattice, lattice_jitter: cfg.ics.lattice_jitter.unwrap_or(0.0), lattice };
         let mut scene = spmhd_physics::problems::try_build(name, res, &opts).map_err(|e| ConfigError::Invalid { key: format!("InitialConditions:{}", e.key), reason: e.reason })?;
         if let Some(mu0) = cfg.constants.mu_0 {

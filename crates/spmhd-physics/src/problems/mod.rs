@@ -313,7 +313,7 @@ impl ProblemOptions {
     pub fn check(&self, name: &str) -> Result<(), OptionError> {
         let key = problem_key(name);
         if self.tube_lattice != Lattice::Bcc && !TUBE_PROBLEMS.contains(&key.as_str()) {
-            return Err(OptionError::new("tube_lattice", format!("tube_lattice applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_lattice")));
+            return Err(OptionError::new("tube_lattice", format!("tube_lattice applies only to the shock tubes ({}), not to '{name}'; remove InitialConditions:tube_lattice", TUBE_PROBLEMS.join(", "))));
         }
         let j = self.lattice_jitter;
         if !(j.is_finite() && (0.0..=MAX_LATTICE_JITTER).contains(&j)) {
@@ -340,7 +340,7 @@ impl ProblemOptions {
         }
         if let Some(w) = self.tube_width {
             if !TUBE_PROBLEMS.contains(&key.as_str()) {
-                return Err(OptionError::new("tube_width", format!("tube_width applies only to the shock tubes (sod, brio-wu), not to '{name}'; remove InitialConditions:tube_width")));
+                return Err(OptionError::new("tube_width", format!("tube_width applies only to the shock tubes ({}), not to '{name}'; remove InitialConditions:tube_width", TUBE_PROBLEMS.join(", "))));
             }
             if w < TUBE_MIN_WIDTH_CELLS {
                 return Err(OptionError::new("tube_width", format!(

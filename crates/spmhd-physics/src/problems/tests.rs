@@ -448,9 +448,9 @@ fn try_build_names_the_key_at_fault() {
     let e = try_build("orszag-tnag", 16, &d).err().unwrap();
     assert_eq!(e.key, "problem");
     assert!(e.reason.contains("did you mean 'orszag-tang'"), "{e}");
-    let thin = ProblemOptions { tube_width: Some(4), ..Default::default() };
-    assert_eq!(try_build("brio-wo", 16, &thin).err().unwrap().key, "problem");
+    // A tube option on a misspelt tube is still the name's fault; on a real box it is the option's.
     let bad = ProblemOptions { tube_width: Some(4), ..Default::default() };
+    assert_eq!(try_build("brio-wo", 16, &bad).err().unwrap().key, "problem");
     let e = try_build("orszag-tang", 16, &bad).err().unwrap();
     assert_eq!(e, bad.check("orszag-tang").unwrap_err());
     assert_eq!(build_with("orszag-tang", 16, &bad).err().unwrap(), e.reason);
