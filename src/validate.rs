@@ -228,6 +228,16 @@ fn problem_cfl(name: &str) -> f64 {
 /// that does not shrink with h: the post-slow-shock v_x converges to −0.274 instead of −0.240
 /// (docs/validation.md, Brio–Wu). `-P SPH:balsara_limiter=true` gives SWIFT's SPHENIX again.
 ///
+/// `brio-wu` also floors the artificial conduction at α_D = 0.5 (`diffusion_alpha: 0.5`,
+/// `diffusion_alpha_min: 0.5`; the SPHENIX switch still raises it up to its cap). With the
+/// switch alone α_D decays behind the slow shock, the fast rarefaction is too shallow, and
+/// v_x, v_y there converge 2–3 % off (28 of 30 plateau values within 2 % at res 1024 on the
+/// thin tube). Phantom holds α_u = 1; that meets the plateaus but widens the contact, and the
+/// wide tube's L1 ρ at SWIFT's 124,416 particles rises from 0.92 to 1.01 of SWIFT's. The floor
+/// of 0.5 keeps both: L1 ρ / B_y 0.97 / 0.96 of SWIFT's there, and the slow-shock state within
+/// 1.4 % at res 512 (docs/validation.md, Brio–Wu, session 20). `-P SPH:diffusion_alpha=0
+/// -P SPH:diffusion_alpha_min=0` gives the switch alone again.
+///
 /// `noh` runs with the Cullen & Dehnen (2010, eq. 13) viscosity-switch denominator and SWIFT's
 /// signal velocity (`viscosity_switch: cullen-dehnen-swift-vsig`). SPHENIX's switch divides the
 /// shock indicator by c_s², which is ≈ 1e-6 in the cold converging inflow, so α saturates at
@@ -237,7 +247,7 @@ fn problem_cfl(name: &str) -> f64 {
 /// docs/validation.md, Noh). `-P SPH:viscosity_switch=sphenix` gives SWIFT's SPHENIX again.
 fn problem_sph_extra(name: &str) -> &'static str {
     match name {
-        "brio-wu" => ", balsara_limiter: false",
+        "brio-wu" => ", balsara_limiter: false, diffusion_alpha: 0.5, diffusion_alpha_min: 0.5",
         "noh" => ", viscosity_switch: cullen-dehnen-swift-vsig",
         _ => "",
     }

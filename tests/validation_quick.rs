@@ -227,7 +227,8 @@ fn brio_wu_quick() {
     assert!(norm(&r, "L1_By_binned") < 0.16, "{}", r.text);
     assert!(norm(&r, "mean_R0") < 1e-2, "{}", r.text);
     // Phantom's other per-particle norms (measured P 4.98e-2, v_x 7.77e-2, v_y 0.115 at
-    // 2,880 particles; gates 1.5× that).
+    // 2,880 particles before the conduction floor of session 20, P 4.56e-2, v_x 7.60e-2,
+    // v_y 0.117 with it; gates about 1.5× that).
     assert!(norm(&r, "L1_p_particles") < 0.075, "{}", r.text);
     assert!(norm(&r, "L1_vx_particles") < 0.12, "{}", r.text);
     assert!(norm(&r, "L1_vy_particles") < 0.17, "{}", r.text);
@@ -240,7 +241,7 @@ fn brio_wu_quick() {
     let ratio = norm(&r, "mean_R0_domain") / norm(&r, "mean_R0");
     assert!((ratio - 0.9).abs() < 0.05, "whole-tube / window mean R0 = {ratio}\n{}", r.text);
     // Energy: the Dedner parabolic damping and the tensile-instability correction are not
-    // energy-conserving by construction; measured +1.25e-2 here, gate 3e-2.
+    // energy-conserving by construction; measured +1.28e-2 here, gate 3e-2.
     assert!(norm(&r, "energy_rel_change").abs() < 3e-2, "{}", r.text);
 }
 
@@ -274,21 +275,22 @@ fn brio_wu_slow_shock_needs_no_balsara_limiter() {
     assert!(with > 0.08, "the limiter's slow-shock error disappeared: {with}");
 }
 
-/// Constant artificial conduction (Phantom's α_u = 1; `SPH:diffusion_alpha=1`,
-/// `SPH:diffusion_alpha_min=1`) against SPHENIX's decaying switch, res 512 on the thin tube
-/// (58,464 particles; docs/validation.md, Brio–Wu, session 19). Behind the right slow shock the
-/// default's v_x and v_y converge 2–3 % off from res 512 on (measured 2.8 %, v_y −0.1716
-/// against −0.1670, the worst of the five). With the conduction kept on they are within 1 %
-/// (measured 0.9 %, v_x −0.2378 against −0.2400). The gates (> 2.5 % and < 1.5 %) sit between
-/// the two; the runs are deterministic. ≈ 21 CPU-min (630 s on 2 threads):
+/// The validator's conduction floor (α_D ≥ 0.5: `SPH:diffusion_alpha=0.5`,
+/// `SPH:diffusion_alpha_min=0.5`, the `brio-wu` default since session 20) against SPHENIX's
+/// switch alone, res 512 on the thin tube (58,464 particles; docs/validation.md, Brio–Wu,
+/// sessions 19 and 20). With the switch alone α_D decays behind the slow shock, and v_x, v_y
+/// there converge 2–3 % off from res 512 on (measured 2.8 %, v_y −0.1716 against −0.1670, the
+/// worst of the five). With the floor the worst of the five is within issue 3's 2 % (measured
+/// 1.4 %, v_y −0.1694); Phantom's constant α_u = 1 gives 0.9 %. The gates (< 2 % and > 2.5 %)
+/// sit between the two; the runs are deterministic. ≈ 20 CPU-min (≈ 600 s on 2 threads):
 /// `cargo test --release --test validation_quick -- --ignored`.
 #[test]
-#[ignore = "heavier (two res-512 Brio-Wu runs, ~21 CPU-min); run with --ignored"]
-fn brio_wu_slow_shock_velocities_need_constant_conduction() {
-    let constant = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
-    assert!(constant < 0.015, "behind the slow shock with constant conduction: {constant}");
-    let switched = slow_shock_plateau_error(512, &[]);
-    assert!(switched > 0.025, "the default's slow-shock velocity error disappeared: {switched}");
+#[ignore = "heavier (two res-512 Brio-Wu runs, ~20 CPU-min); run with --ignored"]
+fn brio_wu_slow_shock_velocities_need_the_conduction_floor() {
+    let floored = slow_shock_plateau_error(512, &[]);
+    assert!(floored < 0.02, "behind the slow shock with the default conduction floor: {floored}");
+    let switched = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=0", "SPH:diffusion_alpha_min=0"]);
+    assert!(switched > 0.025, "the switch's slow-shock velocity error disappeared: {switched}");
 }
 
 /// Circularly polarised Alfvén wave, one period at 4,000 particles: L1(B⊥) at most Phantom's
