@@ -261,10 +261,12 @@ fn slow_shock_plateau_error(res: usize, extra: &[&str]) -> f64 {
 /// The Brio–Wu slow shock with and without the Balsara limiter (docs/validation.md, Brio–Wu,
 /// session 8), res 256 on a thin tube (29,376 particles). The problem's default
 /// (`SPH:balsara_limiter: false`) keeps the state behind the right slow shock within 4 % in all
-/// five quantities (measured: worst 2.0 %, v_x −0.235 against −0.240; v_x and v_y magnify a
-/// density error 14×, and the fast rarefaction's startup transient moves them by ±2 % between
-/// resolutions, hence 4 %). With the limiter the jump conditions fail and v_x, v_y converge
-/// 13–16 % off (measured 16.5 %); the test demands > 8 % there, so it shows what the key does.
+/// five quantities (measured: worst 2.4 %, v_x −0.2342 against −0.2400, with the conduction
+/// floor of session 20; 2.0 % with the switch alone. v_x and v_y magnify a density error 14×,
+/// and the fast rarefaction's startup transient moves them by ±2 % between resolutions, hence
+/// 4 %). With the limiter the jump conditions fail and v_x, v_y converge 10–16 % off (measured
+/// 12.6 % with the floor, 16.5 % with the switch alone); the test demands > 8 % there, so it
+/// shows what the key does.
 /// ≈ 12 CPU-min: `cargo test --release --test validation_quick -- --ignored`.
 #[test]
 #[ignore = "heavier (two res-256 Brio-Wu runs, ~12 CPU-min); run with --ignored"]
