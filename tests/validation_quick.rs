@@ -283,16 +283,20 @@ fn brio_wu_slow_shock_needs_no_balsara_limiter() {
 /// sessions 19 and 20). With the switch alone α_D decays behind the slow shock, and v_x, v_y
 /// there converge 2–3 % off from res 512 on (measured 2.8 %, v_y −0.1716 against −0.1670, the
 /// worst of the five). With the floor the worst of the five is within issue 3's 2 % (measured
-/// 1.4 %, v_y −0.1694); Phantom's constant α_u = 1 gives 0.9 %. The gates (< 2 % and > 2.5 %)
-/// sit between the two; the runs are deterministic. ≈ 20 CPU-min (≈ 600 s on 2 threads):
+/// 1.4 %, v_y −0.1694). The gates (< 2 % and > 2.5 %) sit between the two; the runs are
+/// deterministic. Phantom's constant α_u = 1 (`SPH:diffusion_alpha=1`,
+/// `SPH:diffusion_alpha_min=1`, which the README documents) keeps its session-19 gate of
+/// < 1.5 % (measured 0.9 %, v_x −0.2378). ≈ 30 CPU-min (≈ 900 s on 2 threads):
 /// `cargo test --release --test validation_quick -- --ignored`.
 #[test]
-#[ignore = "heavier (two res-512 Brio-Wu runs, ~20 CPU-min); run with --ignored"]
+#[ignore = "heavier (three res-512 Brio-Wu runs, ~30 CPU-min); run with --ignored"]
 fn brio_wu_slow_shock_velocities_need_the_conduction_floor() {
     let floored = slow_shock_plateau_error(512, &[]);
     assert!(floored < 0.02, "behind the slow shock with the default conduction floor: {floored}");
     let switched = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=0", "SPH:diffusion_alpha_min=0"]);
     assert!(switched > 0.025, "the switch's slow-shock velocity error disappeared: {switched}");
+    let constant = slow_shock_plateau_error(512, &["SPH:diffusion_alpha=1", "SPH:diffusion_alpha_min=1"]);
+    assert!(constant < 0.015, "behind the slow shock with constant conduction: {constant}");
 }
 
 /// Circularly polarised Alfvén wave, one period at 4,000 particles: L1(B⊥) at most Phantom's
