@@ -6,8 +6,14 @@ use spmhd::validate::{run, Report, Request};
 use std::time::Instant;
 
 fn quick(problem: &str) -> Report {
+    quick_with(problem, &[])
+}
+
+/// [`quick`] with `-P Section:key=value` overrides.
+fn quick_with(problem: &str, params: &[&str]) -> Report {
     let tmp = tempfile::tempdir().unwrap();
-    let req = Request { problem: problem.into(), resolutions: vec![], quick: true, output: tmp.path().to_path_buf(), params: vec![] };
+    let params = params.iter().map(|s| s.to_string()).collect();
+    let req = Request { problem: problem.into(), resolutions: vec![], quick: true, output: tmp.path().to_path_buf(), params };
     let t0 = Instant::now();
     let report = run(&req).unwrap_or_else(|e| panic!("validate {problem} --quick: {e}"));
     let wall = t0.elapsed().as_secs_f64();
@@ -150,6 +156,104 @@ fn orszag_tang_quick() {
     for l in ["rho", "Bx", "By"] {
         assert!(norm(&r, &format!("cut_L1_over_gate_{l}")) <= 1.0, "{l}\n{}", r.text);
     }
+}
+
+/// SWIFT's Orszag–Tang set-up (its example's glass, quartic spline at η = 1.2, CFL 0.075)
+/// with over-cleaning, `MHD:hyperbolic_dedner: 4` (cleaning waves at √4 = 2 × c_h), and
+/// `MHD:artificial_diffusion: 0.75`: the one configuration that meets all of SWIFT's
+/// Orszag–Tang figures at its N (`configs/orszag-tang-swift.yml`; docs/validation.md,
+/// Orszag–Tang, session 21).
+const OT_SWIFT: [&str; 6] = [
+    "InitialConditions:lattice=glass",
+    "Schemes:kernel=quartic-spline",
+    "SPH:resolution_eta=1.2",
+    "SPH:CFL_condition=0.075",
+    "MHD:hyperbolic_dedner=4",
+    "MHD:artificial_diffusion=0.75",
+];
+
+/// The same set-up with SWIFT's own cleaning and resistivity (`hyperbolic_dedner: 1`,
+/// `artificial_diffusion: 1`).
+const OT_SWIFT_PLAIN: [&str; 6] = [
+    "InitialConditions:lattice=glass",
+    "Schemes:kernel=quartic-spline",
+    "SPH:resolution_eta=1.2",
+    "SPH:CFL_condition=0.075",
+    "MHD:hyperbolic_dedner=1",
+    "MHD:artificial_diffusion=1",
+];
+
+/// `configs/orszag-tang-swift.yml` holds exactly the parameters of [`OT_SWIFT`] (the file is
+/// what `spmhd run` users take; the validator runs below take the list).
+#[test]
+fn orszag_tang_swift_config_matches_the_tested_parameters() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/orszag-tang-swift.yml");
+    let cfg = spmhd_core::config::Config::load(path.to_str().unwrap(), &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    for kv in OT_SWIFT {
+        let (key, want) = kv.split_once('=').unwrap();
+        let got = cfg.flat.get(key).unwrap_or_else(|| panic!("{key} missing from {}", path.display()));
+        let same = match (got.parse::<f64>(), want.parse::<f64>()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => got == want,
+        };
+        assert!(same, "{}: {key} = {got}, the tests run {want}", path.display());
+    }
+    assert_eq!(cfg.flat.get("InitialConditions:resolution").map(String::as_str), Some("66"), "SWIFT's N (69,696 glass particles)");
+    assert_eq!(cfg.time.time_end, 1.0, "SWIFT's figures are at t = 1");
+}
+
+/// Over-cleaning at the quick resolution (24 per unit length, 4,608 glass particles, t = 0.5):
+/// `MHD:hyperbolic_dedner: 4` lowers the time-mean h|∇·B|/|B| of SWIFT's set-up by a quarter
+/// (measured 1.62e-2 against 2.17e-2, ratio 0.75, with `spmhd run`), and the configuration
+/// meets the problem's gates, including the GIZMO-MFM cuts against SWIFT's figures scaled to
+/// this N. The ratio gate (< 0.85) leaves room for the glass realisation; without the key the
+/// ratio is 1, so the test fails if the key stops acting.
+#[test]
+fn orszag_tang_overcleaning_quick() {
+    let plain = quick_with("orszag-tang", &OT_SWIFT_PLAIN);
+    let over = quick_with("orszag-tang", &OT_SWIFT);
+    for l in ["rho", "Bx", "By"] {
+        assert!(norm(&over, &format!("cut_L1_over_gate_{l}")) <= 1.0, "{l}\n{}", over.text);
+    }
+    let (r_plain, r_over) = (norm(&plain, "mean_R0_time_average"), norm(&over, "mean_R0_time_average"));
+    println!("time-mean R0 to t = 0.5: {r_plain:.4e} (hyperbolic_dedner 1), {r_over:.4e} (4): ratio {:.3}", r_over / r_plain);
+    assert!(r_over < 0.85 * r_plain, "over-cleaning does not lower R0: {r_over:.4e} against {r_plain:.4e}");
+}
+
+/// All of SWIFT's Orszag–Tang figures (issue 3) with [`OT_SWIFT`] at res 66 (69,696 glass
+/// particles against SWIFT's 70,304): the GIZMO-MFM cut at t = 0.5 (L1 of ρ, B_x, B_y at most
+/// SWIFT's, scaled to this N), and to t = 1 the total-energy drift (|ΔE/E| at most SWIFT's
+/// 6.7e-4, with the scatter below) and the time-mean of the mean h|∇·B|/|B| (|B| > 0.1 B_rms)
+/// at most SWIFT's 7.0e-3. Measured values are in docs/validation.md (Orszag–Tang, session 21).
+/// The runs are deterministic, but Orszag–Tang is chaotic: a change at round-off level moves
+/// the energy drift at t = 1 by up to 4 % with SWIFT's parameters (session 15), and with
+/// `hyperbolic_dedner: 4` the drift was −6.35e-4, −6.81e-4 and −7.12e-4 for
+/// `artificial_diffusion` 1, 0.75 and 0.85, not monotonic in the key (session 21). SWIFT's
+/// figure is one run of the same kind, so the energy gate is SWIFT's figure plus that 10 %
+/// scatter, 7.4e-4 (issue 3's own bound is 1e-3). The R0 and cut gates are SWIFT's figures:
+/// measured 5–25 % below them. ≈ 25 CPU-min: `cargo test --release --test validation_quick --
+/// --ignored`.
+#[test]
+#[ignore = "heavier (Orszag-Tang at SWIFT's N to t = 0.5 and t = 1, ~25 CPU-min); run with --ignored"]
+fn orszag_tang_meets_swifts_figures_with_overcleaning() {
+    let at = |extra: &[&str]| {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut params: Vec<String> = OT_SWIFT.iter().map(|s| s.to_string()).collect();
+        params.extend(extra.iter().map(|s| s.to_string()));
+        let req = Request { problem: "orszag-tang".into(), resolutions: vec![66], quick: false, output: tmp.path().to_path_buf(), params };
+        let r = run(&req).unwrap();
+        println!("{}", r.text);
+        r
+    };
+    let cut = at(&[]);
+    for l in ["rho", "Bx", "By"] {
+        assert!(norm(&cut, &format!("cut_L1_over_gate_{l}")) <= 1.0, "cut {l} above SWIFT's\n{}", cut.text);
+    }
+    let end = at(&["TimeIntegration:time_end=1"]);
+    let de = norm(&end, "energy_rel_change");
+    assert!(de.abs() <= 7.4e-4, "energy drift to t = 1: {de:+.3e} (SWIFT −6.7e-4, scatter 10 %)");
+    let r0 = norm(&end, "mean_R0_time_average");
+    assert!(r0 <= 7.0e-3, "time-mean R0 over (0, 1]: {r0:.3e} (SWIFT 7.0e-3)");
 }
 
 // Vector potential side by side with direct induction (same ICs; docs/validation-vp.md).
