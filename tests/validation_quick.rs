@@ -160,9 +160,9 @@ fn orszag_tang_quick() {
 
 /// SWIFT's Orszag–Tang set-up (its example's glass, quartic spline at η = 1.2, CFL 0.075)
 /// with over-cleaning, `MHD:hyperbolic_dedner: 4` (cleaning waves at √4 = 2 × c_h), and
-/// `MHD:artificial_diffusion: 0.75`: the one configuration that meets all of SWIFT's
-/// Orszag–Tang figures at its N (`configs/orszag-tang-swift.yml`; docs/validation.md,
-/// Orszag–Tang, session 21).
+/// `MHD:artificial_diffusion: 0.75`: the one configuration that meets SWIFT's Orszag–Tang
+/// error figures at its N, its energy drift within the round-off scatter
+/// (`configs/orszag-tang-swift.yml`; docs/validation.md, Orszag–Tang, session 21).
 const OT_SWIFT: [&str; 6] = [
     "InitialConditions:lattice=glass",
     "Schemes:kernel=quartic-spline",
