@@ -6,13 +6,12 @@ use spmhd::validate::{run, Report, Request};
 use std::time::Instant;
 
 fn quick(problem: &str) -> Report {
-    quick_with(problem, &[])
+    quick_with(problem, vec![])
 }
 
 /// [`quick`] with `-P Section:key=value` overrides.
-fn quick_with(problem: &str, params: &[&str]) -> Report {
+fn quick_with(problem: &str, params: Vec<String>) -> Report {
     let tmp = tempfile::tempdir().unwrap();
-    let params = params.iter().map(|s| s.to_string()).collect();
     let req = Request { problem: problem.into(), resolutions: vec![], quick: true, output: tmp.path().to_path_buf(), params };
     let t0 = Instant::now();
     let report = run(&req).unwrap_or_else(|e| panic!("validate {problem} --quick: {e}"));
@@ -158,38 +157,37 @@ fn orszag_tang_quick() {
     }
 }
 
-/// SWIFT's Orszag–Tang set-up (its example's glass, quartic spline at η = 1.2, CFL 0.075)
-/// with over-cleaning, `MHD:hyperbolic_dedner: 4` (cleaning waves at √4 = 2 × c_h), and
-/// `MHD:artificial_diffusion: 0.75`: the one configuration that meets SWIFT's Orszag–Tang
-/// error figures at its N, its energy drift within the round-off scatter
+/// SWIFT's Orszag–Tang set-up: its example's glass, the quartic spline at η = 1.2, CFL 0.075.
+const OT_SWIFT_SETUP: [&str; 4] = ["InitialConditions:lattice=glass", "Schemes:kernel=quartic-spline", "SPH:resolution_eta=1.2", "SPH:CFL_condition=0.075"];
+
+/// Over-cleaning, `MHD:hyperbolic_dedner: 4` (cleaning waves at √4 = 2 × c_h), with
+/// `MHD:artificial_diffusion: 0.75`: on [`OT_SWIFT_SETUP`] the one configuration that meets
+/// SWIFT's Orszag–Tang error figures at its N, its energy drift within the round-off scatter
 /// (`configs/orszag-tang-swift.yml`; docs/validation.md, Orszag–Tang, session 21).
-const OT_SWIFT: [&str; 6] = [
-    "InitialConditions:lattice=glass",
-    "Schemes:kernel=quartic-spline",
-    "SPH:resolution_eta=1.2",
-    "SPH:CFL_condition=0.075",
-    "MHD:hyperbolic_dedner=4",
-    "MHD:artificial_diffusion=0.75",
-];
+const OT_OVERCLEANING: [&str; 2] = ["MHD:hyperbolic_dedner=4", "MHD:artificial_diffusion=0.75"];
 
-/// The same set-up with SWIFT's own cleaning and resistivity (`hyperbolic_dedner: 1`,
-/// `artificial_diffusion: 1`).
-const OT_SWIFT_PLAIN: [&str; 6] = [
-    "InitialConditions:lattice=glass",
-    "Schemes:kernel=quartic-spline",
-    "SPH:resolution_eta=1.2",
-    "SPH:CFL_condition=0.075",
-    "MHD:hyperbolic_dedner=1",
-    "MHD:artificial_diffusion=1",
-];
+/// [`OT_SWIFT_SETUP`] followed by the MHD keys `mhd`.
+fn ot_swift(mhd: &[&str]) -> Vec<String> {
+    OT_SWIFT_SETUP.iter().chain(mhd).map(|s| s.to_string()).collect()
+}
 
-/// `configs/orszag-tang-swift.yml` holds exactly the parameters of [`OT_SWIFT`] (the file is
+/// One non-quick rung of `spmhd validate PROBLEM` at resolution `res` with `-P` overrides;
+/// its report text is printed.
+fn rung(problem: &str, res: usize, params: Vec<String>) -> Report {
+    let tmp = tempfile::tempdir().unwrap();
+    let req = Request { problem: problem.into(), resolutions: vec![res], quick: false, output: tmp.path().to_path_buf(), params };
+    let r = run(&req).unwrap();
+    println!("{}", r.text);
+    r
+}
+
+/// `configs/orszag-tang-swift.yml` holds exactly [`OT_SWIFT_SETUP`] and [`OT_OVERCLEANING`] (the file is
 /// what `spmhd run` users take; the validator runs below take the list).
 #[test]
 fn orszag_tang_swift_config_matches_the_tested_parameters() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/orszag-tang-swift.yml");
     let cfg = spmhd_core::config::Config::load(path.to_str().unwrap(), &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    for kv in OT_SWIFT {
+    for kv in ot_swift(&OT_OVERCLEANING) {
         let (key, want) = kv.split_once('=').unwrap();
         let got = cfg.flat.get(key).unwrap_or_else(|| panic!("{key} missing from {}", path.display()));
         let same = match (got.parse::<f64>(), want.parse::<f64>()) {
@@ -210,8 +208,9 @@ fn orszag_tang_swift_config_matches_the_tested_parameters() {
 /// ratio is 1, so the test fails if the key stops acting.
 #[test]
 fn orszag_tang_overcleaning_quick() {
-    let plain = quick_with("orszag-tang", &OT_SWIFT_PLAIN);
-    let over = quick_with("orszag-tang", &OT_SWIFT);
+    // SWIFT's own cleaning and resistivity against over-cleaning.
+    let plain = quick_with("orszag-tang", ot_swift(&["MHD:hyperbolic_dedner=1", "MHD:artificial_diffusion=1"]));
+    let over = quick_with("orszag-tang", ot_swift(&OT_OVERCLEANING));
     for l in ["rho", "Bx", "By"] {
         assert!(norm(&over, &format!("cut_L1_over_gate_{l}")) <= 1.0, "{l}\n{}", over.text);
     }
@@ -220,7 +219,7 @@ fn orszag_tang_overcleaning_quick() {
     assert!(r_over < 0.85 * r_plain, "over-cleaning does not lower R0: {r_over:.4e} against {r_plain:.4e}");
 }
 
-/// All of SWIFT's Orszag–Tang figures (issue 3) with [`OT_SWIFT`] at res 66 (69,696 glass
+/// All of SWIFT's Orszag–Tang figures (issue 3) with [`OT_OVERCLEANING`] at res 66 (69,696 glass
 /// particles against SWIFT's 70,304): the GIZMO-MFM cut at t = 0.5 (L1 of ρ, B_x, B_y at most
 /// SWIFT's, scaled to this N), and to t = 1 the total-energy drift (|ΔE/E| at most SWIFT's
 /// 6.7e-4, with the scatter below) and the time-mean of the mean h|∇·B|/|B| (|B| > 0.1 B_rms)
@@ -236,20 +235,13 @@ fn orszag_tang_overcleaning_quick() {
 #[test]
 #[ignore = "heavier (Orszag-Tang at SWIFT's N to t = 0.5 and t = 1, ~25 CPU-min); run with --ignored"]
 fn orszag_tang_meets_swifts_figures_with_overcleaning() {
-    let at = |extra: &[&str]| {
-        let tmp = tempfile::tempdir().unwrap();
-        let mut params: Vec<String> = OT_SWIFT.iter().map(|s| s.to_string()).collect();
-        params.extend(extra.iter().map(|s| s.to_string()));
-        let req = Request { problem: "orszag-tang".into(), resolutions: vec![66], quick: false, output: tmp.path().to_path_buf(), params };
-        let r = run(&req).unwrap();
-        println!("{}", r.text);
-        r
-    };
-    let cut = at(&[]);
+    let cut = rung("orszag-tang", 66, ot_swift(&OT_OVERCLEANING));
     for l in ["rho", "Bx", "By"] {
         assert!(norm(&cut, &format!("cut_L1_over_gate_{l}")) <= 1.0, "cut {l} above SWIFT's\n{}", cut.text);
     }
-    let end = at(&["TimeIntegration:time_end=1"]);
+    let mut to_t1 = ot_swift(&OT_OVERCLEANING);
+    to_t1.push("TimeIntegration:time_end=1".into());
+    let end = rung("orszag-tang", 66, to_t1);
     let de = norm(&end, "energy_rel_change");
     assert!(de.abs() <= 7.4e-4, "energy drift to t = 1: {de:+.3e} (SWIFT −6.7e-4, scatter 10 %)");
     let r0 = norm(&end, "mean_R0_time_average");
@@ -353,12 +345,9 @@ fn brio_wu_quick() {
 /// extra `-P` overrides: the largest relative error of the five values behind the right slow
 /// shock.
 fn slow_shock_plateau_error(res: usize, extra: &[&str]) -> f64 {
-    let tmp = tempfile::tempdir().unwrap();
     let mut params = vec!["InitialConditions:tube_width=4".to_string()];
     params.extend(extra.iter().map(|s| s.to_string()));
-    let req = Request { problem: "brio-wu".into(), resolutions: vec![res], quick: false, output: tmp.path().to_path_buf(), params };
-    let r = run(&req).unwrap();
-    println!("{}", r.text);
+    let r = rung("brio-wu", res, params);
     norm(&r, "plateau_max_rel_err:after_right_slow_shock")
 }
 
