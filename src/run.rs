@@ -10,7 +10,7 @@ use spmhd_core::particles::Vec3;
 use spmhd_io::snapshot::{write_snapshot, Field, SnapshotMeta};
 use spmhd_core::cosmology::Cosmology;
 use spmhd_io::snapshot::CosmologyMeta;
-use spmhd_physics::engine::{Engine, IntegratorParams, SelfGravity, State, StepReport};
+use spmhd_physics::engine::{Engine, IntegratorParams, Phase, SelfGravity, State, StepReport};
 use spmhd_physics::expansion::Comoving;
 use spmhd_physics::gravity::{GravityParams, GravitySolver};
 use spmhd_physics::hydro::HydroParams;
@@ -577,6 +577,36 @@ fn append_stats(path: &Path, t: &Totals) -> std::io::Result<()> {
     writeln!(f, "{}", row.join(" "))
 }
 
+/// The per-step log (SWIFT's `timesteps` file): one row per step that updated particles, with
+/// the step's wall-clock time and its split by [`Phase`]. Created with its header on a new run,
+/// appended to on a resumed one. Buffered; flushed before every restart dump and at the end.
+struct StepLog {
+    path: PathBuf,
+    w: std::io::BufWriter<std::fs::File>,
+}
+
+impl StepLog {
+    fn open(path: &Path, resume: bool) -> Result<Self, RunError> {
+        let err = |e: std::io::Error| RunError::Other(format!("cannot write {}: {e}", path.display()));
+        let exists = path.exists();
+        let f = std::fs::OpenOptions::new().create(true).append(resume).write(true).truncate(!resume).open(path).map_err(err)?;
+        let mut w = std::io::BufWriter::new(f);
+        if !(resume && exists) {
+            writeln!(w, "# spmhd time steps: one row per step; wall-clock times in ms, on {} threads", rayon::current_num_threads()).map_err(err)?;
+            let phases: Vec<&str> = Phase::ALL.iter().map(|p| p.name()).collect();
+            writeln!(w, "# Step Time Dt Updates WallClock {}", phases.join(" ")).map_err(err)?;
+        }
+        Ok(Self { path: path.to_path_buf(), w })
+    }
+    fn row(&mut self, r: &StepReport, wall: f64, before: &[f64; Phase::ALL.len()], after: &[f64; Phase::ALL.len()]) -> Result<(), RunError> {
+        let phases: Vec<String> = before.iter().zip(after).map(|(b, a)| format!("{:.3}", 1e3 * (a - b))).collect();
+        writeln!(self.w, "{} {:.10e} {:.6e} {} {:.3} {}", r.step, r.time, r.dt, r.active, 1e3 * wall, phases.join(" ")).map_err(|e| RunError::Other(format!("cannot append to {}: {e}", self.path.display())))
+    }
+    fn flush(&mut self) -> Result<(), RunError> {
+        self.w.flush().map_err(|e| RunError::Other(format!("cannot write {}: {e}", self.path.display())))
+    }
+}
+
 fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M) -> Result<RunSummary, RunError> {
     let out = opts.output_dir.clone();
     let hp = hydro_params(cfg);
@@ -605,11 +635,15 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
     };
     std::fs::create_dir_all(&snap_dir).map_err(|e| RunError::Other(format!("cannot create {}: {e}", snap_dir.display())))?;
     let mut steps_this_session = 0u64;
+    let mut step_log = StepLog::open(&out.join(format!("{}.txt", cfg.statistics.timestep_file_name)), opts.resume)?;
     loop {
+        let step_start = Instant::now();
+        let before = engine.timers.snapshot();
         let r = engine.step()?;
         summary.particle_updates += r.active as u64;
         if r.active > 0 {
             steps_this_session += 1;
+            step_log.row(&r, step_start.elapsed().as_secs_f64(), &before, &engine.timers.snapshot())?;
         }
         if r.stats_due {
             let mut t = totals(&engine.state.particles, engine.ctx.mu_0);
@@ -643,6 +677,7 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
         let stop = cfg.restarts.stop_steps > 0 && steps_this_session >= cfg.restarts.stop_steps;
         let due = cfg.restarts.enable && cfg.restarts.save && last_restart.elapsed().as_secs_f64() > cfg.restarts.delta_hours * 3600.0;
         if stop || due {
+            step_log.flush()?;
             std::fs::create_dir_all(rst.parent().unwrap_or(&out)).map_err(|e| RunError::Other(format!("cannot create restart directory: {e}")))?;
             spmhd_io::restart::write_restart(&rst, &engine.state)?;
             summary.restart_file = Some(rst.clone());
@@ -654,6 +689,7 @@ fn drive<K: Kernel, M: MhdScheme>(cfg: &Config, mut opts: RunOptions, scheme: M)
         }
     }
     summary.wall_seconds = t0.elapsed().as_secs_f64();
+    step_log.flush()?;
     summary.steps = engine.state.step;
     summary.final_time = engine.time();
     summary.wakeups = engine.state.wakeups;

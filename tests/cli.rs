@@ -330,6 +330,11 @@ fn ic_then_run(kind: &str, n: &str, extra_args: &[&str], extra_cfg: &str, want_n
     assert!(line.contains(&format!("{want_n} gas particles")) && steps >= 3, "{line}");
     assert!(line.contains("t = 0.010000"), "{line}");
     assert!(d.join("out/snap_0001.hdf5").is_file() && d.join("out/statistics.txt").is_file(), "outputs missing:\n{out}");
+    // The per-step log: its header names the phases, then one row per step that moved particles.
+    let log = std::fs::read_to_string(d.join("out/timesteps.txt")).expect("out/timesteps.txt");
+    assert!(log.lines().nth(1).is_some_and(|l| l.starts_with("# Step Time Dt Updates WallClock drift grid density")), "{log}");
+    let rows: Vec<Vec<&str>> = log.lines().filter(|l| !l.starts_with('#')).map(|l| l.split_whitespace().collect()).collect();
+    assert!(rows.len() >= 3 && rows.len() as u64 <= steps + 1 && rows.iter().all(|r| r.len() == 14 && r[3].parse::<usize>().is_ok_and(|u| u > 0 && u <= want_n)), "{log}");
 }
 
 #[test]

@@ -116,6 +116,19 @@ fn stop_and_resume_is_bit_identical(cfg: &Config, second: u64) {
         let i = (0..la.len().min(lb.len())).find(|&i| la[i] != lb[i]).unwrap_or(la.len().min(lb.len()));
         panic!("statistics files differ at line {} ({} vs {} lines):\n  uninterrupted: {:?}\n  restarted:     {:?}", i + 1, la.len(), lb.len(), la.get(i), lb.get(i));
     }
+    // So does the per-step log (`Statistics:timestep_file_name`): one header, then the same
+    // step, time, Δt and update count in every row (the wall-clock columns differ).
+    let steps_of = |stats: &Path| -> (usize, Vec<String>) {
+        let text = std::fs::read_to_string(stats.with_file_name("timesteps.txt")).expect("timesteps.txt beside the statistics file");
+        let headers = text.lines().filter(|l| l.starts_with('#')).count();
+        let rows = text.lines().filter(|l| !l.starts_with('#')).map(|l| l.split_whitespace().take(4).collect::<Vec<_>>().join(" ")).collect();
+        (headers, rows)
+    };
+    let ((ha, ra), (hb, rb)) = (steps_of(&a.statistics_file), steps_of(&b3.statistics_file));
+    assert_eq!((ha, hb), (2, 2), "the per-step log should have one two-line header");
+    let moved = reports.iter().filter(|r| r.active > 0).count();
+    assert_eq!(ra.len(), moved, "one per-step row for each step that updated particles");
+    assert_eq!(ra, rb, "the restarted run's per-step log differs from the uninterrupted run's");
 }
 
 #[test]

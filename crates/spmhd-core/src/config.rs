@@ -95,9 +95,16 @@ pub struct Statistics {
     pub scale_factor_first: Option<f64>,
     #[serde(default = "default_stats_name")]
     pub energy_file_name: String,
+    /// Per-step log `<name>.txt` (SWIFT's `timesteps` file): step, time, Δt, updates and the
+    /// wall-clock time of the step with its split by phase.
+    #[serde(default = "default_timestep_name")]
+    pub timestep_file_name: String,
 }
 fn default_stats_name() -> String {
     "statistics".into()
+}
+fn default_timestep_name() -> String {
+    "timesteps".into()
 }
 
 /// `SPH:` section, SPHENIX parameters with SWIFT's code defaults (swift-mhd-notes §2.2).

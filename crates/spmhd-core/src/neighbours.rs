@@ -351,12 +351,37 @@ impl CellGrid {
         self.rmax_global
     }
 
+    /// The cell holding point `x` (clamped to the grid on open axes).
+    #[inline]
+    fn cell_index(&self, x: &Vec3) -> usize {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let f = ((x[k] - self.origin[k]) / self.cell_size[k]).floor();
+            c[k] = (f.max(0.0) as usize).min(self.cdim[k] - 1);
+        }
+        (c[0] * self.cdim[1] + c[1]) * self.cdim[2] + c[2]
+    }
+
+    /// An upper bound on the radius of every particle whose radius reaches the point `x`:
+    /// the neighbourhood maximum of `x`'s cell ([`CellGrid::set_radii`]), or the global maximum
+    /// before radii are set. On open axes a point outside the grid is clamped to the nearest
+    /// cell, which is still a bound: projecting onto the (convex) grid box moves a point no
+    /// farther from any particle inside it.
+    #[inline]
+    fn reach_bound(&self, x: &Vec3) -> f64 {
+        if self.cell_rmax_near.is_empty() { self.rmax_global } else { self.cell_rmax_near[self.cell_index(x)] }
+    }
+
     /// Calls `f(j, dx, r²)` for every particle j with |x − x_j| < max(r, r_j), where r_j is
     /// j's radius from [`CellGrid::set_radii`]: the symmetric neighbour set of SPH force loops.
-    /// Cells are skipped when neither `r` nor their largest radius reaches them.
+    /// Cells are skipped when neither `r` nor their largest radius reaches them, and the search
+    /// reaches only as far as the largest radius near `x` ([`CellGrid::reach_bound`]), not the
+    /// largest in the box: one large support elsewhere no longer widens every query
+    /// (docs/performance.md, session 23). Cells within that reach are visited in the same
+    /// relative order, so the neighbours come in the same order.
     #[inline]
     pub fn for_each_mutual<F: FnMut(usize, Vec3, f64)>(&self, xs: &[Vec3], radius: &[f64], x: &Vec3, r: f64, mut f: F) {
-        let reach = r.max(self.rmax_global);
+        let reach = r.max(self.reach_bound(x));
         self.cells_near(x, reach, |c, dd, shift, wrap| {
             let rc = r.max(self.cell_rmax[c]);
             if dd >= rc * rc {
@@ -505,25 +530,52 @@ impl CellGrid {
 
     /// [`CellGrid::mutual_list`] from candidate lists that a gather already found (the
     /// density loop's final gather: `cand.of(k)` holds every j with |x_i − x_j| < `reach[k]`,
-    /// in the search's order). Where no particle that can reach i has a radius as large as
-    /// `reach[k]` ([`CellGrid::max_radius_near`] below it), every mutual neighbour is a candidate and
-    /// the list is the candidates filtered by |x_i − x_j| < max(r_i, r_j); elsewhere the cell
-    /// grid is searched. Either way the result holds exactly the mutual sets.
+    /// found by [`CellGrid::for_each_within`], in the search's order; `reach[k]` ≥ r_i).
+    ///
+    /// The mutual set of i is the candidates with |x_i − x_j| < max(r_i, r_j), plus the
+    /// particles *beyond* the gather, reach ≤ |x_i − x_j| < r_j, whose own radius reaches
+    /// back to i. Where no particle near i has a radius as large as `reach[k]`
+    /// ([`CellGrid::max_radius_near`] below it) there are none of the latter; elsewhere they
+    /// are searched for only in the cells whose largest radius exceeds `reach[k]` (no other
+    /// cell can hold one) and appended after the candidates. Searching the whole mutual
+    /// neighbourhood again instead cost ≈ 10 % of an Orszag–Tang step on a glass, where the
+    /// supports vary by ≈ 2× (docs/performance.md, session 23). Either way the result holds
+    /// exactly the mutual sets; the order differs from [`CellGrid::mutual_list`]'s only where
+    /// particles beyond the gather are appended.
     pub fn mutual_list_from_candidates(&self, xs: &[Vec3], radius: &[f64], queries: &[usize], cand: &NeighbourList, reach: &[f64]) -> NeighbourList {
         assert_eq!(cand.len(), queries.len(), "one candidate list per query");
         NeighbourList::build(queries, |k, i, js| {
-            if self.max_radius_near(i) < reach[k] {
-                let (x, r) = (&xs[i], radius[i]);
-                for &j in cand.of(k) {
-                    let pj = j as usize;
-                    let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
-                    let rr = r.max(radius[pj]);
-                    if d2 < rr * rr && pj != i {
-                        js.push(j);
-                    }
+            let (x, r) = (&xs[i], radius[i]);
+            for &j in cand.of(k) {
+                let pj = j as usize;
+                let d2 = self.domain.separation(x, &xs[pj]).norm_squared();
+                let rr = r.max(radius[pj]);
+                if d2 < rr * rr && pj != i {
+                    js.push(j);
                 }
-            } else {
-                self.push_mutual(xs, radius, i, js);
+            }
+            let bound = self.max_radius_near(i);
+            if bound >= reach[k] {
+                // The same separation and threshold as the gather's `for_each_within`, so
+                // the two passes split the particles exactly at the gather's reach.
+                let reach2 = reach[k] * reach[k];
+                self.cells_near(x, bound, |c, dd, shift, wrap| {
+                    let rc = self.cell_rmax[c];
+                    if rc < reach[k] || dd >= rc * rc {
+                        return;
+                    }
+                    let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                    for &pj in &self.indices[s..e] {
+                        let rj = radius[pj as usize];
+                        if rj < reach[k] {
+                            continue;
+                        }
+                        let d2 = self.shifted_separation(x, &xs[pj as usize], &shift, wrap).norm_squared();
+                        if d2 >= reach2 && d2 < rj * rj {
+                            js.push(pj);
+                        }
+                    }
+                });
             }
         })
     }
@@ -671,6 +723,44 @@ mod tests {
                 b.sort();
                 assert_eq!(a, b, "periodic={periodic} query {k}");
             }
+        }
+    }
+
+    /// The candidates' second pass (particles beyond the gather whose own radius reaches back)
+    /// against brute force, where it matters: a heavy tail of radii up to 18 cells, gathers of
+    /// 1.1 r_i, so most queries have neighbours found only by that pass. Each j once, never i.
+    #[test]
+    fn neighbour_list_from_candidates_with_a_heavy_tail_matches_brute_force() {
+        let mut s = 17u64;
+        let n = 3000;
+        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
+        let radii: Vec<f64> = (0..n).map(|j| if j % 97 == 0 { 0.05 + 0.4 * lcg(&mut s) } else { 0.02 + 0.03 * lcg(&mut s) }).collect();
+        for periodic in [true, false] {
+            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
+            let mut g = CellGrid::build(d, &x, 0.025, 64);
+            g.set_radii(&radii);
+            let queries: Vec<usize> = (0..n).step_by(5).collect();
+            let reach: Vec<f64> = queries.iter().map(|&i| 1.1 * radii[i]).collect();
+            let parts: Vec<ListChunk> = queries
+                .iter()
+                .zip(&reach)
+                .map(|(&i, &r)| {
+                    let mut js = Vec::new();
+                    g.for_each_within(&x, &x[i], r, |j, _, _| js.push(j as u32));
+                    ListChunk { start: vec![0, js.len() as u32], j: js }
+                })
+                .collect();
+            let cand = NeighbourList::from_chunks(parts);
+            let got = g.mutual_list_from_candidates(&x, &radii, &queries, &cand, &reach);
+            let mut beyond = 0;
+            for (k, &i) in queries.iter().enumerate() {
+                let mut a: Vec<usize> = got.of(k).iter().map(|&j| j as usize).collect();
+                a.sort();
+                let want: Vec<usize> = (0..n).filter(|&j| j != i && d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
+                assert_eq!(a, want, "periodic={periodic} i={i} r={}", radii[i]);
+                beyond += want.iter().filter(|&&j| d.separation(&x[i], &x[j]).norm() >= reach[k]).count();
+            }
+            assert!(beyond > queries.len() / 2, "too few neighbours beyond the gathers ({beyond}) to test the second pass");
         }
     }
 

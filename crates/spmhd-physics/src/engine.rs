@@ -180,6 +180,10 @@ impl PhaseTimers {
     pub fn get(&self, p: Phase) -> f64 {
         self.nanos[p as usize].load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
     }
+    /// Seconds booked to every phase, in the order of [`Phase::ALL`].
+    pub fn snapshot(&self) -> [f64; Phase::ALL.len()] {
+        Phase::ALL.map(|p| self.get(p))
+    }
     pub fn total(&self) -> f64 {
         Phase::ALL.iter().map(|&p| self.get(p)).sum()
     }
