@@ -4,8 +4,9 @@
 # sqrt(4) = 2 c_h) and MHD:artificial_diffusion 0.75. This configuration meets SWIFT's
 # Orszag-Tang error figures of issue 3 in one run (docs/validation.md, Orszag-Tang, session 21):
 # the GIZMO-MFM cut at t = 0.5 and the time-mean R0 to t = 1; its energy drift at t = 1 is
-# SWIFT's within the round-off scatter of this chaotic flow. Its 2-thread cost is not SWIFT's yet.
-#   spmhd run configs/orszag-tang-swift.yml -t 2 -o ots     (~8.5 min on 2 threads: ~1,600 steps)
+# SWIFT's within the round-off scatter of this chaotic flow. On 2 threads it costs 12.8 CPU us per
+# particle-update (SWIFT: 13.7; docs/performance.md, session 23).
+#   spmhd run configs/orszag-tang-swift.yml -t 2 -o ots     (~7 min on 2 threads: 1,598 steps)
 #   python3 tools/ot_cut.py ots/orszag_tang_0001.hdf5     (L1 of rho, Bx, By at y = 0.3125)
 # The energy change and the mean R0 history are columns Etot and MeanR0 of ots/statistics.txt.
 # The cleaning-wave Courant number is sqrt(hyperbolic_dedner) * CFL = 0.15 here; keep it below

@@ -538,8 +538,9 @@ impl CellGrid {
     /// ([`CellGrid::max_radius_near`] below it) there are none of the latter; elsewhere they
     /// are searched for only in the cells whose largest radius exceeds `reach[k]` (no other
     /// cell can hold one) and appended after the candidates. Searching the whole mutual
-    /// neighbourhood again instead cost ≈ 10 % of an Orszag–Tang step on a glass, where the
-    /// supports vary by ≈ 2× (docs/performance.md, session 23). Either way the result holds
+    /// neighbourhood again instead made the gradient phase, which builds this list, 9 % slower
+    /// in an Orszag–Tang run on a glass, whose supports vary by ≈ 2× (docs/performance.md,
+    /// session 23). Either way the result holds
     /// exactly the mutual sets; the order differs from [`CellGrid::mutual_list`]'s only where
     /// particles beyond the gather are appended.
     pub fn mutual_list_from_candidates(&self, xs: &[Vec3], radius: &[f64], queries: &[usize], cand: &NeighbourList, reach: &[f64]) -> NeighbourList {
@@ -689,6 +690,21 @@ mod tests {
         }
     }
 
+    /// [`CellGrid::mutual_list_from_candidates`] from gathers of `reach[k]` around each query,
+    /// as the density loop makes them.
+    fn list_from_gathers(g: &CellGrid, x: &[Vec3], radii: &[f64], queries: &[usize], reach: &[f64]) -> NeighbourList {
+        let parts: Vec<ListChunk> = queries
+            .iter()
+            .zip(reach)
+            .map(|(&i, &r)| {
+                let mut js = Vec::new();
+                g.for_each_within(x, &x[i], r, |j, _, _| js.push(j as u32));
+                ListChunk { start: vec![0, js.len() as u32], j: js }
+            })
+            .collect();
+        g.mutual_list_from_candidates(x, radii, queries, &NeighbourList::from_chunks(parts), reach)
+    }
+
     /// Lists made from gathered candidates hold the same sets as the search, on both paths
     /// (candidates reaching past every radius, and the fallback search where they do not).
     #[test]
@@ -704,17 +720,7 @@ mod tests {
             let queries: Vec<usize> = (0..n).step_by(3).collect();
             // Half the queries gather past the largest radius (0.12), half only to 1.1 r_i.
             let reach: Vec<f64> = queries.iter().map(|&i| if i % 2 == 0 { 0.125 } else { 1.1 * radii[i] }).collect();
-            let parts: Vec<ListChunk> = queries
-                .iter()
-                .zip(&reach)
-                .map(|(&i, &r)| {
-                    let mut js = Vec::new();
-                    g.for_each_within(&x, &x[i], r, |j, _, _| js.push(j as u32));
-                    ListChunk { start: vec![0, js.len() as u32], j: js }
-                })
-                .collect();
-            let cand = NeighbourList::from_chunks(parts);
-            let got = g.mutual_list_from_candidates(&x, &radii, &queries, &cand, &reach);
+            let got = list_from_gathers(&g, &x, &radii, &queries, &reach);
             let want = g.mutual_list(&x, &radii, &queries);
             for k in 0..queries.len() {
                 let mut a = got.of(k).to_vec();
@@ -723,44 +729,6 @@ mod tests {
                 b.sort();
                 assert_eq!(a, b, "periodic={periodic} query {k}");
             }
-        }
-    }
-
-    /// The candidates' second pass (particles beyond the gather whose own radius reaches back)
-    /// against brute force, where it matters: a heavy tail of radii up to 18 cells, gathers of
-    /// 1.1 r_i, so most queries have neighbours found only by that pass. Each j once, never i.
-    #[test]
-    fn neighbour_list_from_candidates_with_a_heavy_tail_matches_brute_force() {
-        let mut s = 17u64;
-        let n = 3000;
-        let x: Vec<Vec3> = (0..n).map(|_| Vec3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s))).collect();
-        let radii: Vec<f64> = (0..n).map(|j| if j % 97 == 0 { 0.05 + 0.4 * lcg(&mut s) } else { 0.02 + 0.03 * lcg(&mut s) }).collect();
-        for periodic in [true, false] {
-            let d = Domain { size: Vec3::new(1.0, 1.0, 1.0), periodic };
-            let mut g = CellGrid::build(d, &x, 0.025, 64);
-            g.set_radii(&radii);
-            let queries: Vec<usize> = (0..n).step_by(5).collect();
-            let reach: Vec<f64> = queries.iter().map(|&i| 1.1 * radii[i]).collect();
-            let parts: Vec<ListChunk> = queries
-                .iter()
-                .zip(&reach)
-                .map(|(&i, &r)| {
-                    let mut js = Vec::new();
-                    g.for_each_within(&x, &x[i], r, |j, _, _| js.push(j as u32));
-                    ListChunk { start: vec![0, js.len() as u32], j: js }
-                })
-                .collect();
-            let cand = NeighbourList::from_chunks(parts);
-            let got = g.mutual_list_from_candidates(&x, &radii, &queries, &cand, &reach);
-            let mut beyond = 0;
-            for (k, &i) in queries.iter().enumerate() {
-                let mut a: Vec<usize> = got.of(k).iter().map(|&j| j as usize).collect();
-                a.sort();
-                let want: Vec<usize> = (0..n).filter(|&j| j != i && d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
-                assert_eq!(a, want, "periodic={periodic} i={i} r={}", radii[i]);
-                beyond += want.iter().filter(|&&j| d.separation(&x[i], &x[j]).norm() >= reach[k]).count();
-            }
-            assert!(beyond > queries.len() / 2, "too few neighbours beyond the gathers ({beyond}) to test the second pass");
         }
     }
 
@@ -789,7 +757,8 @@ mod tests {
     }
 
     /// A clustered-box radius distribution: most radii small, ~1 % up to 20× larger (voids).
-    /// The cell scan must give exactly the brute-force mutual sets, each j once.
+    /// The cell scan, and the list made from gathers, must give exactly the brute-force mutual
+    /// sets, each j once and never i.
     #[test]
     fn mutual_sets_with_a_heavy_tail_of_radii_match_brute_force() {
         let mut s = 11u64;
@@ -810,6 +779,20 @@ mod tests {
                 let reaching = (0..n).filter(|&j| d.separation(&x[i], &x[j]).norm() < radii[j]).map(|j| radii[j]).fold(0.0, f64::max);
                 assert!(reaching <= g.max_radius_near(i), "periodic={periodic} i={i}: {reaching} > {}", g.max_radius_near(i));
             }
+            // The list from gathers of 1.1 r_i: most queries have neighbours beyond their gather
+            // that only [`CellGrid::mutual_list_from_candidates`]'s second pass finds.
+            let queries: Vec<usize> = (0..n).step_by(5).collect();
+            let reach: Vec<f64> = queries.iter().map(|&i| 1.1 * radii[i]).collect();
+            let list = list_from_gathers(&g, &x, &radii, &queries, &reach);
+            let mut beyond = 0;
+            for (k, &i) in queries.iter().enumerate() {
+                let mut got: Vec<usize> = list.of(k).iter().map(|&j| j as usize).collect();
+                got.sort();
+                let want: Vec<usize> = (0..n).filter(|&j| j != i && d.separation(&x[i], &x[j]).norm() < radii[i].max(radii[j])).collect();
+                assert_eq!(got, want, "list: periodic={periodic} i={i} r={}", radii[i]);
+                beyond += want.iter().filter(|&&j| d.separation(&x[i], &x[j]).norm() >= reach[k]).count();
+            }
+            assert!(beyond > queries.len() / 2, "too few neighbours beyond the gathers ({beyond}) to test the second pass");
 
         }
     }
