@@ -125,6 +125,18 @@ pub struct CellGrid {
     rmax_global: f64,
 }
 
+/// The cell of a grid with `origin`, `cell_size` and `cdim` that holds point `p`, clamped to
+/// the grid on open axes (where a point may lie outside it).
+#[inline]
+fn cell_containing(p: &Vec3, origin: &Vec3, cell_size: &Vec3, cdim: &[usize; 3]) -> usize {
+    let mut c = [0usize; 3];
+    for k in 0..3 {
+        let f = ((p[k] - origin[k]) / cell_size[k]).floor();
+        c[k] = (f.max(0.0) as usize).min(cdim[k] - 1);
+    }
+    (c[0] * cdim[1] + c[1]) * cdim[2] + c[2]
+}
+
 impl CellGrid {
     /// Builds a grid with cells of at least `min_cell` on a side, at most `max_cells_per_dim` per axis.
     pub fn build(domain: Domain, x: &[Vec3], min_cell: f64, max_cells_per_dim: usize) -> Self {
@@ -148,17 +160,9 @@ impl CellGrid {
             cell_size[k] = extent[k] / cdim[k] as f64;
         }
         let ncells = cdim[0] * cdim[1] * cdim[2];
-        let cell_of = |p: &Vec3| -> usize {
-            let mut c = [0usize; 3];
-            for k in 0..3 {
-                let f = ((p[k] - origin[k]) / cell_size[k]).floor();
-                c[k] = (f.max(0.0) as usize).min(cdim[k] - 1);
-            }
-            (c[0] * cdim[1] + c[1]) * cdim[2] + c[2]
-        };
         let cells: Vec<u32> = {
             use rayon::prelude::*;
-            x.par_iter().with_min_len(4096).map(|p| cell_of(p) as u32).collect()
+            x.par_iter().with_min_len(4096).map(|p| cell_containing(p, &origin, &cell_size, &cdim) as u32).collect()
         };
         let mut count = vec![0u32; ncells + 1];
         for &c in &cells {
@@ -351,17 +355,6 @@ impl CellGrid {
         self.rmax_global
     }
 
-    /// The cell holding point `x` (clamped to the grid on open axes).
-    #[inline]
-    fn cell_index(&self, x: &Vec3) -> usize {
-        let mut c = [0usize; 3];
-        for k in 0..3 {
-            let f = ((x[k] - self.origin[k]) / self.cell_size[k]).floor();
-            c[k] = (f.max(0.0) as usize).min(self.cdim[k] - 1);
-        }
-        (c[0] * self.cdim[1] + c[1]) * self.cdim[2] + c[2]
-    }
-
     /// An upper bound on the radius of every particle whose radius reaches the point `x`:
     /// the neighbourhood maximum of `x`'s cell ([`CellGrid::set_radii`]), or the global maximum
     /// before radii are set. On open axes a point outside the grid is clamped to the nearest
@@ -369,7 +362,7 @@ impl CellGrid {
     /// farther from any particle inside it.
     #[inline]
     fn reach_bound(&self, x: &Vec3) -> f64 {
-        if self.cell_rmax_near.is_empty() { self.rmax_global } else { self.cell_rmax_near[self.cell_index(x)] }
+        if self.cell_rmax_near.is_empty() { self.rmax_global } else { self.cell_rmax_near[cell_containing(x, &self.origin, &self.cell_size, &self.cdim)] }
     }
 
     /// Calls `f(j, dx, r²)` for every particle j with |x − x_j| < max(r, r_j), where r_j is
